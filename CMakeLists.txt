@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.25)
+project(tiro VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+add_compile_options(-Wall -Wextra)
+
+option(TIRO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TIRO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)
+find_package(TBB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+
+# Estimation core: no file I/O, only Eigen and nanoflann.
+file(GLOB TIRO_CORE_SRC CONFIGURE_DEPENDS src/tiro/core/*.cpp)
+add_library(tiro_core STATIC ${TIRO_CORE_SRC})
+target_include_directories(tiro_core PUBLIC src)
+target_link_libraries(tiro_core PUBLIC Eigen3::Eigen nanoflann::nanoflann)
+
+# Readers, writers and configuration.
+file(GLOB TIRO_IO_SRC CONFIGURE_DEPENDS src/tiro/io/*.cpp)
+add_library(tiro_io STATIC ${TIRO_IO_SRC})
+target_link_libraries(tiro_io PUBLIC tiro_core PkgConfig::DEFLATE yaml-cpp nlohmann_json::nlohmann_json)
+
+# Metrics (FoMo RTE, KITTI, APE), independent of the estimator.
+file(GLOB TIRO_EVAL_SRC CONFIGURE_DEPENDS src/tiro/eval/*.cpp)
+add_library(tiro_eval STATIC ${TIRO_EVAL_SRC})
+target_link_libraries(tiro_eval PUBLIC tiro_core)
+
+# Simulator: a scan/IMU source like the readers.
+file(GLOB TIRO_SIM_SRC CONFIGURE_DEPENDS src/tiro/sim/*.cpp)
+add_library(tiro_sim STATIC ${TIRO_SIM_SRC})
+target_link_libraries(tiro_sim PUBLIC tiro_core tiro_io)
+
+file(GLOB TIRO_CLI_SRC CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(tiro ${TIRO_CLI_SRC})
+target_link_libraries(tiro PRIVATE tiro_core tiro_io tiro_eval tiro_sim CLI11::CLI11 TBB::tbb)
+target_compile_definitions(tiro PRIVATE TIRO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+if(TIRO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB TIRO_TEST_SRC CONFIGURE_DEPENDS tests/*.cpp)
+  add_executable(tiro_tests ${TIRO_TEST_SRC})
+  target_link_libraries(tiro_tests PRIVATE tiro_core tiro_io tiro_eval tiro_sim PNG::PNG GTest::gtest GTest::gtest_main)
+  target_compile_definitions(tiro_tests PRIVATE
+    TIRO_FIXTURES_DIR="${CMAKE_SOURCE_DIR}/../shared/fixtures"
+    TIRO_BINARY="$<TARGET_FILE:tiro>"
+    TIRO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(tiro_tests tiro)
+  include(GoogleTest)
+  gtest_discover_tests(tiro_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
+if(TIRO_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB TIRO_BENCH_SRC CONFIGURE_DEPENDS bench/*.cpp)
+  add_executable(tiro_benchmarks ${TIRO_BENCH_SRC})
+  target_link_libraries(tiro_benchmarks PRIVATE tiro_core tiro_io tiro_eval tiro_sim PNG::PNG benchmark::benchmark)
+  target_compile_definitions(tiro_benchmarks PRIVATE TIRO_FIXTURES_DIR="${CMAKE_SOURCE_DIR}/../shared/fixtures")
+endif()

@@ -1,0 +1,1 @@
+int tiro_tests_placeholder;
