@@ -1,1 +1,0 @@
-int tiro_tests_placeholder;
