@@ -1,0 +1,120 @@
+#include "tiro/core/icp2d.hpp"
+
+#include <cmath>
+#include <nanoflann.hpp>
+
+#include "tiro/core/geometry.hpp"
+
+namespace tiro {
+
+namespace {
+struct CloudAdaptor {
+  const std::vector<Eigen::Vector2d>& pts;
+  std::size_t kdtree_get_point_count() const { return pts.size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i][d]; }
+  template <class BBox>
+  bool kdtree_get_bbox(BBox&) const {
+    return false;
+  }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor,
+                                                   2, std::size_t>;
+
+double kernel_weight(RobustKernel k, double r, double c) {
+  switch (k) {
+    case RobustKernel::kNone: return 1.0;
+    case RobustKernel::kHuber: return r <= c ? 1.0 : c / r;
+    case RobustKernel::kCauchy: return 1.0 / (1.0 + (r / c) * (r / c));
+  }
+  return 1.0;
+}
+}  // namespace
+
+struct PointIndex2D::Tree {
+  CloudAdaptor adaptor;
+  KdTree index;
+  explicit Tree(const std::vector<Eigen::Vector2d>& p)
+      : adaptor{p}, index(2, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {
+    index.buildIndex();
+  }
+};
+
+PointIndex2D::PointIndex2D(std::vector<Eigen::Vector2d> points)
+    : points_(std::move(points)), tree_(std::make_unique<Tree>(points_)) {}
+PointIndex2D::~PointIndex2D() = default;
+
+std::size_t PointIndex2D::knn(const Eigen::Vector2d& q, std::size_t k, std::size_t* idx, double* d2) const {
+  if (points_.empty()) return 0;
+  return tree_->index.knnSearch(q.data(), k, idx, d2);
+}
+
+IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source, const std::vector<double>& w_src,
+                          const PointIndex2D& target, const Eigen::Isometry2d& initial, const IcpConfig& cfg) {
+  IcpResult res;
+  res.T_target_source = initial;
+  const int k = std::clamp(cfg.knn, 1, 16);
+  std::size_t idx[16];
+  double d2[16];
+  const double max_d2 = cfg.max_correspondence_m * cfg.max_correspondence_m;
+  for (int it = 0; it < cfg.max_iterations; ++it) {
+    res.iterations = it + 1;
+    // Accumulate weighted means and cross-covariance of the pairs.
+    double sw = 0, sum_r2 = 0;
+    Eigen::Vector2d ms = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
+    int pairs = 0;
+    struct Pair { Eigen::Vector2d s, t; double w; };
+    static thread_local std::vector<Pair> buf;
+    buf.clear();
+    for (std::size_t i = 0; i < source.size(); ++i) {
+      const Eigen::Vector2d s = res.T_target_source * source[i];
+      const std::size_t n = target.knn(s, k, idx, d2);
+      for (std::size_t j = 0; j < n; ++j) {
+        if (d2[j] > max_d2) continue;
+        const double r = std::sqrt(d2[j]);
+        const double w = w_src[i] * kernel_weight(cfg.kernel, r, cfg.kernel_scale_m);
+        buf.push_back({s, target.points()[idx[j]], w});
+        sw += w;
+        sum_r2 += w * d2[j];
+        ++pairs;
+      }
+    }
+    res.correspondences = pairs;
+    if (pairs < cfg.min_correspondences || sw <= 0) {
+      res.failure = "too few correspondences (" + std::to_string(pairs) + ")";
+      res.T_target_source = initial;
+      return res;
+    }
+    for (const auto& p : buf) {
+      ms += p.w * p.s;
+      mt += p.w * p.t;
+    }
+    ms /= sw;
+    mt /= sw;
+    for (const auto& p : buf) H += p.w * (p.s - ms) * (p.t - mt).transpose();
+    res.rmse_m = std::sqrt(sum_r2 / sw);
+    // Closed-form 2-D rotation maximising sum w (t - mt) . R (s - ms).
+    const double dtheta = std::atan2(H(0, 1) - H(1, 0), H(0, 0) + H(1, 1));
+    const Eigen::Rotation2Dd dR(dtheta);
+    const Eigen::Vector2d dt = mt - dR * ms;
+    Eigen::Isometry2d delta = Eigen::Isometry2d::Identity();
+    delta.linear() = dR.toRotationMatrix();
+    delta.translation() = dt;
+    res.T_target_source = delta * res.T_target_source;
+    if (dt.norm() < cfg.converged_translation_m && std::abs(dtheta) < cfg.converged_rotation_rad) {
+      res.converged = true;
+      break;
+    }
+  }
+  const Eigen::Isometry2d corr = initial.inverse() * res.T_target_source;
+  const double corr_angle = std::abs(std::atan2(corr.linear()(1, 0), corr.linear()(0, 0)));
+  if (corr.translation().norm() > cfg.max_correction_m || corr_angle > deg2rad(cfg.max_correction_deg)) {
+    res.failure = "diverged: correction from the prior too large";
+    res.T_target_source = initial;
+    return res;
+  }
+  res.success = true;
+  return res;
+}
+
+}  // namespace tiro

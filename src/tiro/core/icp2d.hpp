@@ -1,0 +1,67 @@
+// Weighted point-to-point ICP in 2-D (x, y, yaw) with k_nn correspondences per point and a
+// robust kernel, solved in closed form each iteration.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace tiro {
+
+enum class RobustKernel { kNone, kHuber, kCauchy };
+
+struct IcpConfig {
+  /// Voxel size for both clouds, metres. Default 1.0 (Table I); 0.25..3.
+  double voxel_m = 1.0;
+  /// Nearest neighbours per source point. Default 4 (Table I); 1..10.
+  int knn = 4;
+  /// Pairs farther apart are ignored, metres. Default 2.0: about twice the voxel size, so a
+  /// good prior converges and a wrong one cannot pull in far clutter.
+  double max_correspondence_m = 2.0;
+  /// Robust kernel on the pair distance. Default Cauchy (the paper does not say; libpointmatcher
+  /// offers it and it matches the tilt filter's weighting), scale 0.5 m (half a voxel).
+  RobustKernel kernel = RobustKernel::kCauchy;
+  double kernel_scale_m = 0.5;
+  /// Iteration cap and convergence thresholds on the per-iteration update.
+  int max_iterations = 40;
+  double converged_translation_m = 1e-4;
+  double converged_rotation_rad = 1e-5;
+  /// Divergence checks: fewer pairs than this, or a correction from the prior larger than these
+  /// bounds, marks the registration failed (the caller falls back to the prior).
+  int min_correspondences = 25;
+  double max_correction_m = 4.0;
+  double max_correction_deg = 20.0;
+};
+
+/// KD-tree over 2-D target points (nanoflann).
+class PointIndex2D {
+ public:
+  explicit PointIndex2D(std::vector<Eigen::Vector2d> points);
+  ~PointIndex2D();
+  PointIndex2D(const PointIndex2D&) = delete;
+  PointIndex2D& operator=(const PointIndex2D&) = delete;
+  const std::vector<Eigen::Vector2d>& points() const { return points_; }
+  /// Up to k nearest; returns the count found.
+  std::size_t knn(const Eigen::Vector2d& q, std::size_t k, std::size_t* indices, double* sq_dists) const;
+
+ private:
+  struct Tree;
+  std::vector<Eigen::Vector2d> points_;
+  std::unique_ptr<Tree> tree_;
+};
+
+struct IcpResult {
+  Eigen::Isometry2d T_target_source = Eigen::Isometry2d::Identity();
+  bool success = false;
+  bool converged = false;
+  int iterations = 0;
+  int correspondences = 0;
+  double rmse_m = 0;  ///< weighted RMS pair distance at the last iteration
+  std::string failure;  ///< empty on success
+};
+
+IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source, const std::vector<double>& source_weights,
+                          const PointIndex2D& target, const Eigen::Isometry2d& initial_guess, const IcpConfig& cfg);
+
+}  // namespace tiro

@@ -1,0 +1,116 @@
+// tiro::Odometry: the paper's tilt-aware radar-inertial odometry behind one entry point.
+// Feed IMU samples (up to at least the end of each sweep) and radar scans in time order; each
+// scan returns a 6-DoF pose of the vehicle body, stamped at the scan's earliest azimuth (the
+// instant the deskewed cloud describes).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tiro/core/deskew.hpp"
+#include "tiro/core/imu_orientation.hpp"
+#include "tiro/core/kstrongest.hpp"
+#include "tiro/core/submap_store.hpp"
+#include "tiro/core/tilt_filter.hpp"
+
+namespace tiro {
+
+enum class OrientationSource {
+  kMadgwick,  ///< full 3-D attitude from gyro + accel (the paper)
+  kGyroZ,     ///< heading from the body z-axis rate alone, flat otherwise (RT&R-style prior)
+  kNone,      ///< no IMU: constant yaw rate from the last two estimates (radar-only)
+};
+
+struct ImuConfig {
+  OrientationSource source = OrientationSource::kMadgwick;
+  /// Initial static window for the gyro bias and the initial roll/pitch, seconds. Default 10
+  /// (paper). 0 disables bias estimation (start from the first sample's accelerometer).
+  double static_window_s = 10.0;
+  /// Madgwick gain, rad/s. Not given by the paper. Default 0.01: after bias removal the VN-100
+  /// gyro drifts far less than 0.01 rad/s, while a larger gain lets vehicle accelerations
+  /// (braking, centripetal ~0.5 m/s^2 = 3 deg of false tilt) leak into roll/pitch. Range 0..0.5.
+  double madgwick_beta = 0.01;
+  /// A static window whose gyro std exceeds this (rad/s) raises a warning: it was not static.
+  double max_static_gyro_std_rad_s = 0.02;
+};
+
+enum class NoSubmapPolicy {
+  kResetVelocity,  ///< paper: conservative, the velocity estimate is reset to zero
+  kKeepVelocity,   ///< keep the constant-velocity prediction
+};
+
+struct OdometryConfig {
+  ImuConfig imu;
+  KStrongestConfig features;
+  DeskewConfig deskew;
+  TiltFilterConfig tilt_filter;
+  SubmapConfig submaps;
+  IcpConfig icp;
+  NoSubmapPolicy on_no_submap = NoSubmapPolicy::kResetVelocity;
+  /// Extrinsics (from calib/transforms.json): radar and IMU in the body frame (base_link).
+  Eigen::Isometry3d T_base_radar = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_base_imu = Eigen::Isometry3d::Identity();
+};
+
+enum class ScanStatus {
+  kRegistered,
+  kRegistrationFailed,  ///< ICP rejected; the prior was used
+  kNoSubmap,            ///< no compatible submap; new submap started from the prior
+  kImuNotReady,         ///< inside the static window: pose held at the start
+};
+const char* to_string(ScanStatus s);
+
+struct ScanDiagnostics {
+  ScanStatus status = ScanStatus::kRegistered;
+  std::string failure;
+  int features = 0, after_tilt_filter = 0, source_voxels = 0, submap_points = 0;
+  int icp_iterations = 0, icp_correspondences = 0;
+  double icp_rmse_m = 0;
+  int matched_submap = -1, inserted_submap = -1, submaps = 0;
+  double ms_features = 0, ms_deskew = 0, ms_lookup = 0, ms_filter = 0, ms_icp = 0, ms_update = 0, ms_total = 0;
+};
+
+struct ScanResult {
+  StampedPose pose;  ///< T_world_base at t_s (scan start)
+  ScanDiagnostics diag;
+};
+
+class Odometry {
+ public:
+  explicit Odometry(OdometryConfig cfg);
+  void add_imu(const ImuSample& sample);
+  ScanResult add_scan(const PolarScan& scan);
+  const OdometryConfig& config() const { return cfg_; }
+  /// Non-fatal conditions (e.g. a static window that moved). The library never prints.
+  const std::vector<std::string>& warnings() const { return warnings_; }
+  bool imu_ready() const { return imu_ready_; }
+  Eigen::Vector3d gyro_bias() const { return bias_; }
+
+ private:
+  void initialise_imu();
+  void integrate(const ImuSample& s);
+  Eigen::Matrix3d R_world_base_imu(std::int64_t t_us) const;  ///< IMU attitude before yaw correction
+  Eigen::Matrix3d R_world_radar(std::int64_t t_us) const;
+
+  OdometryConfig cfg_;
+  SubmapStore submaps_;
+  std::vector<std::string> warnings_;
+  // IMU state
+  bool imu_ready_ = false;
+  std::vector<ImuSample> startup_;
+  Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
+  MadgwickFilter madgwick_;
+  OrientationBuffer attitude_;
+  std::int64_t last_imu_us_ = 0;
+  double gyro_yaw_ = 0;
+  // Estimator state
+  bool have_pose_ = false;
+  Eigen::Isometry3d T_world_radar_ = Eigen::Isometry3d::Identity();
+  std::int64_t t_prev_us_ = 0;
+  Eigen::Vector3d velocity_world_ = Eigen::Vector3d::Zero();
+  double yaw_correction_ = 0;  ///< heading offset of the estimate w.r.t. the IMU's own yaw
+  double yaw_rate_ = 0;        ///< radar-only mode: last estimated yaw rate
+};
+
+}  // namespace tiro

@@ -1,0 +1,61 @@
+#include "tiro/core/submap_store.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "tiro/core/geometry.hpp"
+
+namespace tiro {
+
+const PointIndex2D& Submap::search_index() {
+  if (!index) index = std::make_unique<PointIndex2D>(grid.centroids());
+  return *index;
+}
+
+bool SubmapStore::compatible(const Submap& s, const Eigen::Isometry3d& T, bool check_tilt) const {
+  if ((s.T_world_anchor.translation() - T.translation()).norm() > cfg_.r_submap_m) return false;
+  return !check_tilt || tilt_between(s.T_world_anchor.linear(), T.linear()) < deg2rad(cfg_.theta_tilt_deg);
+}
+
+Submap* SubmapStore::lookup(const Eigen::Isometry3d& T) {
+  Submap* best = nullptr;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (auto& s : submaps_) {
+    if (!compatible(*s, T, cfg_.tilt_proximity)) continue;
+    const double d = (s->T_world_anchor.translation() - T.translation()).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = s.get();
+    }
+  }
+  return best;
+}
+
+int SubmapStore::insert(Submap* matched, const Eigen::Isometry3d& T, const std::vector<Eigen::Vector3d>& pts) {
+  // Tilt is always checked here: a scan taken at a different tilt sees different geometry, so it
+  // starts its own submap even in the nearest-submap ablation (which only changes the lookup).
+  Submap* target = (matched && compatible(*matched, T, true)) ? matched : nullptr;
+  if (!target) {
+    auto s = std::make_unique<Submap>();
+    s->id = next_id_++;
+    s->T_world_anchor = T;
+    s->grid = VoxelGrid2D(voxel_m_);
+    target = s.get();
+    submaps_.push_back(std::move(s));
+  }
+  const Eigen::Isometry3d T_anchor_radar = target->T_world_anchor.inverse() * T;
+  for (const auto& p : pts) target->grid.add((T_anchor_radar * p).head<2>());
+  target->index.reset();
+  ++target->scans;
+  const int id = target->id;
+  while (static_cast<int>(submaps_.size()) > cfg_.max_submaps) {
+    auto far = std::max_element(submaps_.begin(), submaps_.end(), [&](const auto& a, const auto& b) {
+      return (a->T_world_anchor.translation() - T.translation()).squaredNorm() <
+             (b->T_world_anchor.translation() - T.translation()).squaredNorm();
+    });
+    submaps_.erase(far);
+  }
+  return id;
+}
+
+}  // namespace tiro

@@ -1,0 +1,57 @@
+// Submaps: 2-D voxelised point sets, each anchored at the 6-DoF radar pose where it was
+// started. Lookup by tilt proximity (the paper's contribution) or plain nearest.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "tiro/core/icp2d.hpp"
+#include "tiro/core/voxel_grid.hpp"
+
+namespace tiro {
+
+struct SubmapConfig {
+  /// Search radius and the distance at which a new submap starts, metres. Default 20 (Table I).
+  double r_submap_m = 20.0;
+  /// Largest tilt difference (angle between the radar plane normals, i.e. the roll/pitch part
+  /// of q_r) for a submap to be used or extended, degrees. Default 3 (Table I).
+  double theta_tilt_deg = 3.0;
+  /// true: closest submap among those within r_submap AND theta_tilt (paper). false: closest
+  /// within r_submap whatever its tilt (ablation `tiro-nearest-submap`).
+  bool tilt_proximity = true;
+  /// Memory bound: when exceeded, the submap farthest from the current position is dropped.
+  int max_submaps = 64;
+};
+
+struct Submap {
+  int id = 0;
+  Eigen::Isometry3d T_world_anchor = Eigen::Isometry3d::Identity();  ///< radar pose at creation
+  VoxelGrid2D grid;
+  int scans = 0;
+  std::unique_ptr<PointIndex2D> index;  ///< rebuilt lazily after a merge
+  const PointIndex2D& search_index();
+};
+
+class SubmapStore {
+ public:
+  SubmapStore(SubmapConfig cfg, double voxel_m) : cfg_(cfg), voxel_m_(voxel_m) {}
+  /// The submap to register against for a scan predicted at T_world_radar, or nullptr.
+  Submap* lookup(const Eigen::Isometry3d& T_world_radar);
+  /// Merges points (radar frame at T_world_radar) into `matched` when the pose is still within
+  /// r_submap and theta_tilt of its anchor; otherwise starts a new submap there.
+  /// Returns the id of the submap that received the scan.
+  int insert(Submap* matched, const Eigen::Isometry3d& T_world_radar, const std::vector<Eigen::Vector3d>& points_radar);
+  std::size_t size() const { return submaps_.size(); }
+  const SubmapConfig& config() const { return cfg_; }
+
+ private:
+  bool compatible(const Submap& s, const Eigen::Isometry3d& T_world_radar, bool check_tilt) const;
+  SubmapConfig cfg_;
+  double voxel_m_;
+  int next_id_ = 0;
+  std::vector<std::unique_ptr<Submap>> submaps_;
+};
+
+}  // namespace tiro

@@ -1,0 +1,38 @@
+// Tilt filter (paper Eq. 1): a point's vertical displacement under the roll/pitch of the
+// relative rotation q_r between the current scan and the submap gives a Cauchy weight; points
+// below tau_tilt are dropped because at that height they hit different geometry.
+#pragma once
+
+#include <vector>
+
+#include "tiro/core/kstrongest.hpp"
+
+namespace tiro {
+
+struct TiltFilterConfig {
+  bool enabled = true;
+  /// Cauchy scale, metres. Default 3.5 (Table I); >0. Larger tolerates more vertical offset.
+  double gamma_m = 3.5;
+  /// Hard weight threshold. Default 0.8 (Table I) in (0, 1]; with gamma 3.5 keeps |dd| <= 1.75 m.
+  double tau_tilt = 0.8;
+};
+
+/// Delta d: height of the point above the submap's scan plane after rotating it by the
+/// roll/pitch part of R_submap_scan (yaw does not change heights). Metres, >= 0.
+double vertical_displacement_m(const Eigen::Vector3d& p_scan, const Eigen::Matrix3d& R_submap_scan);
+
+inline double cauchy_weight(double dd_m, double gamma_m) {
+  const double u = dd_m / gamma_m;
+  return 1.0 / (1.0 + u * u);
+}
+
+struct WeightedPoints {
+  std::vector<RadarPoint> points;
+  std::vector<double> weights;
+};
+
+/// Weights every point and drops those with w < tau_tilt. Disabled: all kept with weight 1.
+WeightedPoints apply_tilt_filter(const std::vector<RadarPoint>& points, const Eigen::Matrix3d& R_submap_scan,
+                                 const TiltFilterConfig& cfg);
+
+}  // namespace tiro
