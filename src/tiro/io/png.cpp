@@ -73,7 +73,8 @@ GrayImage decode_png_gray8(const std::vector<std::uint8_t>& bytes, const std::st
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kSignature, 8) != 0)
     throw InputError(name, "not a PNG file (bad signature)");
   GrayImage img;
-  std::vector<std::uint8_t> idat;
+  // IDAT pieces point into `bytes`; they are only concatenated when there are several.
+  std::vector<std::pair<const std::uint8_t*, std::size_t>> pieces;
   bool have_header = false, have_end = false;
   std::size_t pos = 8;
   while (pos < bytes.size()) {
@@ -104,7 +105,7 @@ GrayImage decode_png_gray8(const std::vector<std::uint8_t>& bytes, const std::st
       have_header = true;
     } else if (std::memcmp(type, "IDAT", 4) == 0) {
       if (!have_header) throw InputError(name, "corrupt PNG: IDAT before IHDR");
-      idat.insert(idat.end(), data, data + len);
+      pieces.emplace_back(data, len);
     } else if (std::memcmp(type, "IEND", 4) == 0) {
       have_end = true;
       break;
@@ -113,22 +114,30 @@ GrayImage decode_png_gray8(const std::vector<std::uint8_t>& bytes, const std::st
   }
   if (!have_header) throw InputError(name, "corrupt PNG: no IHDR chunk");
   if (!have_end) throw InputError(name, "truncated PNG: no IEND chunk");
+  std::vector<std::uint8_t> joined;
+  const std::uint8_t* zdata = pieces.empty() ? nullptr : pieces[0].first;
+  std::size_t zsize = pieces.empty() ? 0 : pieces[0].second;
+  if (pieces.size() > 1) {
+    for (const auto& [p, n] : pieces) joined.insert(joined.end(), p, p + n);
+    zdata = joined.data();
+    zsize = joined.size();
+  }
   const std::size_t stride = static_cast<std::size_t>(img.width) + 1;
   std::vector<std::uint8_t> raw(stride * img.height);
   std::unique_ptr<libdeflate_decompressor, decltype(&libdeflate_free_decompressor)> dec(
       libdeflate_alloc_decompressor(), &libdeflate_free_decompressor);
   std::size_t got = 0;
-  const auto rc =
-      libdeflate_zlib_decompress(dec.get(), idat.data(), idat.size(), raw.data(), raw.size(), &got);
+  const auto rc = libdeflate_zlib_decompress(dec.get(), zdata, zsize, raw.data(), raw.size(), &got);
   if (rc != LIBDEFLATE_SUCCESS || got != raw.size())
     throw InputError(name, "corrupt PNG: image data does not inflate to " +
                                std::to_string(img.height) + " rows of " +
                                std::to_string(img.width) + " pixels");
   unfilter_rows(raw.data(), img.width, img.height, name);
-  img.pixels.resize(static_cast<std::size_t>(img.width) * img.height);
+  // Drop the filter byte of each row in place (no second image-sized buffer).
   for (int y = 0; y < img.height; ++y)
-    std::memcpy(&img.pixels[y * static_cast<std::size_t>(img.width)], &raw[y * stride + 1],
-                img.width);
+    std::memmove(&raw[y * static_cast<std::size_t>(img.width)], &raw[y * stride + 1], img.width);
+  raw.resize(static_cast<std::size_t>(img.width) * img.height);
+  img.pixels = std::move(raw);
   return img;
 }
 

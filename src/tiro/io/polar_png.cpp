@@ -27,8 +27,7 @@ PolarLayout boreas_layout(std::int64_t scan_t_us) {
   return l;
 }
 
-PolarScan polar_scan_from_image(const GrayImage& img, const PolarLayout& layout,
-                                const std::string& name) {
+PolarScan polar_scan_from_image(GrayImage img, const PolarLayout& layout, const std::string& name) {
   if (img.width <= kPolarHeaderBytes)
     throw InputError(name, "width " + std::to_string(img.width) +
                                " leaves no range bins after the 11-byte row header");
@@ -46,7 +45,6 @@ PolarScan polar_scan_from_image(const GrayImage& img, const PolarLayout& layout,
   scan.encoder.resize(rows);
   scan.azimuth_rad.resize(rows);
   scan.row_flag.resize(rows);
-  scan.intensity.resize(rows * bins);
   const int zero_bins =
       layout.zero_below_m > 0
           ? std::min(bins, static_cast<int>(std::ceil((layout.zero_below_m - layout.range_offset_m) /
@@ -72,10 +70,16 @@ PolarScan polar_scan_from_image(const GrayImage& img, const PolarLayout& layout,
     scan.encoder[a] = enc;
     scan.azimuth_rad[a] = enc * (2.0 * std::numbers::pi / layout.encoder_per_rev);
     scan.row_flag[a] = r[10];
-    std::uint8_t* dst = scan.row(a);
-    std::memcpy(dst, r + kPolarHeaderBytes, bins);
+  }
+  // Intensities are the image without the 11 header bytes of each row: compact in place
+  // (row a moves left by 11 * (a + 1) bytes, so earlier rows are never overwritten early).
+  for (std::size_t a = 0; a < rows; ++a) {
+    std::uint8_t* dst = img.pixels.data() + a * bins;
+    std::memmove(dst, img.pixels.data() + a * img.width + kPolarHeaderBytes, bins);
     if (zero_bins > 0) std::memset(dst, 0, zero_bins);
   }
+  img.pixels.resize(rows * bins);
+  scan.intensity = std::move(img.pixels);
   if (rows == 0) throw InputError(name, "scan has no rows");
   scan.t_us = layout.stamp_is_middle_azimuth ? scan.azimuth_t_us[rows / 2] : scan.azimuth_t_us[0];
   return scan;

@@ -29,8 +29,7 @@ PolarLayout boreas_layout(std::int64_t scan_t_us);
 /// Interprets a decoded PNG as a polar scan. Throws InputError (naming `name`) on a width that
 /// leaves no bins or mismatches layout.expected_bins, encoder counts >= encoder_per_rev, or row
 /// timestamps that are not strictly increasing.
-PolarScan polar_scan_from_image(const GrayImage& image, const PolarLayout& layout,
-                                const std::string& name);
+PolarScan polar_scan_from_image(GrayImage image, const PolarLayout& layout, const std::string& name);
 PolarScan read_polar_png(const std::string& path, const PolarLayout& layout);
 
 /// Inverse of polar_scan_from_image (the row flag byte is written as stored in the scan).

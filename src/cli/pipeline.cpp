@@ -1,0 +1,194 @@
+#include "pipeline.hpp"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "progress.hpp"
+#include "report_json.hpp"
+#include "tiro/io/error.hpp"
+#include "tiro/io/odometry_config.hpp"
+#include "tiro/io/trajectory_io.hpp"
+
+namespace tiro::cli {
+namespace {
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * double(v.size() - 1);
+  const std::size_t i = std::size_t(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+double peak_rss_mb() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss / 1024.0;
+}
+
+}  // namespace
+
+OdometryConfig build_config(const RunOptions& opt, const io::SequenceSource& src) {
+  OdometryConfig cfg = io::odometry_preset(opt.method);
+  if (!opt.config_path.empty()) io::load_odometry_config(opt.config_path, cfg);
+  io::validate(cfg);
+  io::set_extrinsics(cfg, src.calibration());
+  return cfg;
+}
+
+eval::EvalResult evaluate_run(const Trajectory& gt, const Trajectory& est, bool planar) {
+  eval::EvalOptions o;
+  o.alignment = eval::Alignment::kKabsch;
+  o.planar = planar;
+  return eval::evaluate(gt, est, o);
+}
+
+RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  fs::create_directories(out_dir);
+  const OdometryConfig cfg = build_config(opt, src);
+  const std::string cfg_yaml = "# method: " + opt.method + "\n" + io::odometry_config_yaml(cfg) + "\n";
+  std::ofstream(fs::path(out_dir) / "config.yaml") << cfg_yaml;
+  if (opt.print_config) std::fprintf(stderr, "effective configuration (%s):\n%s", opt.method.c_str(), cfg_yaml.c_str());
+
+  RunSummary sum;
+  sum.method = opt.method;
+  sum.sequence = src.name();
+  Odometry odom(cfg);
+  io::TrajectoryWriter tum((fs::path(out_dir) / "trajectory.tum").string(), io::TrajectoryFormat::kTum);
+  io::TrajectoryWriter kitti((fs::path(out_dir) / "trajectory.kitti").string(), io::TrajectoryFormat::kKitti);
+  std::FILE* diag = std::fopen((fs::path(out_dir) / "diagnostics.csv").c_str(), "w");
+  if (!diag) throw io::InputError((fs::path(out_dir) / "diagnostics.csv").string(), "cannot open for writing");
+  std::fprintf(diag,
+               "scan,t_s,status,features,after_tilt_filter,source_voxels,submap_points,icp_iterations,"
+               "icp_correspondences,icp_rmse_m,matched_submap,inserted_submap,submaps,ms_decode,ms_features,"
+               "ms_deskew,ms_lookup,ms_filter,ms_icp,ms_update,ms_total\n");
+  Trajectory est;
+  std::vector<double> proc_ms, decode_ms;
+  try {
+    const std::vector<ImuSample> imu = src.imu();
+    std::size_t next_imu = 0;
+    ProgressBar bar(opt.method + " " + src.name(), src.num_scans(), opt.progress);
+    for (std::size_t i = 0; i < src.num_scans(); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const PolarScan scan = src.scan(i);
+      const double dec = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      // Feed the IMU up to the end of this sweep (plus one sample for interpolation).
+      const std::int64_t end_us = scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.back();
+      while (next_imu < imu.size() && imu[next_imu].t_us <= end_us) odom.add_imu(imu[next_imu++]);
+      if (next_imu < imu.size()) odom.add_imu(imu[next_imu++]);
+      const ScanResult r = odom.add_scan(scan);
+      const auto& d = r.diag;
+      tum.write(r.pose);
+      kitti.write(r.pose);
+      est.push_back(r.pose);
+      if (d.status != ScanStatus::kImuNotReady) {
+        proc_ms.push_back(d.ms_total);
+        decode_ms.push_back(dec);
+      }
+      sum.registration_failures += d.status == ScanStatus::kRegistrationFailed;
+      sum.no_submap += d.status == ScanStatus::kNoSubmap;
+      ++sum.scans;
+      std::fprintf(diag, "%zu,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", i,
+                   r.pose.t_s, to_string(d.status), d.features, d.after_tilt_filter, d.source_voxels, d.submap_points,
+                   d.icp_iterations, d.icp_correspondences, d.icp_rmse_m, d.matched_submap, d.inserted_submap,
+                   d.submaps, dec, d.ms_features, d.ms_deskew, d.ms_lookup, d.ms_filter, d.ms_icp, d.ms_update,
+                   d.ms_total);
+      char extra[64];
+      std::snprintf(extra, sizeof extra, "%.1f ms/scan", d.ms_total);
+      bar.update(i + 1, extra);
+    }
+  } catch (const io::InputError& e) {
+    sum.error = e.what();
+  }
+  std::fclose(diag);
+  sum.warnings = odom.warnings();
+  sum.median_ms_per_scan = percentile(proc_ms, 0.5);
+  sum.p99_ms_per_scan = percentile(proc_ms, 0.99);
+  sum.decode_ms_median = percentile(decode_ms, 0.5);
+  sum.peak_rss_mb = peak_rss_mb();
+  if (!est.empty()) {
+    std::optional<Trajectory> gt;
+    try {
+      gt = src.ground_truth();
+    } catch (const io::InputError& e) {
+      sum.warnings.push_back(std::string("ground truth not used: ") + e.what());
+    }
+    if (gt) {
+      try {
+        sum.eval3d = evaluate_run(*gt, est, false);
+        sum.eval2d = evaluate_run(*gt, est, true);
+      } catch (const std::invalid_argument& e) {
+        sum.warnings.push_back(std::string("evaluation failed: ") + e.what());
+      }
+    }
+  }
+  if (sum.eval2d) {
+    // Aligned, associated positions for figures (horizontal evaluation).
+    std::ofstream f(fs::path(out_dir) / "aligned.csv");
+    f << "t_s,gt_x,gt_y,gt_z,est_x,est_y,est_z,error_m\n";
+    const auto& e = *sum.eval3d;
+    for (std::size_t k = 0; k < e.t_s.size(); ++k)
+      f << std::fixed << e.t_s[k] << "," << e.ref_positions[k].x() << "," << e.ref_positions[k].y() << ","
+        << e.ref_positions[k].z() << "," << e.est_positions[k].x() << "," << e.est_positions[k].y() << ","
+        << e.est_positions[k].z() << "," << (e.est_positions[k] - e.ref_positions[k]).norm() << "\n";
+  }
+  nlohmann::json j;
+  j["method"] = sum.method;
+  j["sequence"] = sum.sequence;
+  j["scans"] = sum.scans;
+  j["registration_failures"] = sum.registration_failures;
+  j["no_submap_scans"] = sum.no_submap;
+  j["median_ms_per_scan"] = sum.median_ms_per_scan;
+  j["p99_ms_per_scan"] = sum.p99_ms_per_scan;
+  j["decode_ms_median"] = sum.decode_ms_median;
+  j["peak_rss_mb"] = sum.peak_rss_mb;
+  j["warnings"] = sum.warnings;
+  if (!sum.error.empty()) j["error"] = sum.error;
+  if (sum.eval3d) {
+    j["rte100_pct"] = number_or_null(sum.eval3d->rte100_pct);
+    j["ape_rmse_m"] = number_or_null(sum.eval3d->ape_rmse_m);
+    j["final_error_m"] = number_or_null(sum.eval3d->final_error_m);
+    j["kitti_t_err_pct"] = number_or_null(sum.eval3d->kitti.t_err_pct);
+    j["kitti_r_err_deg_per_100m"] = number_or_null(sum.eval3d->kitti.r_err_deg_per_100m);
+    j["eval_3d"] = eval_to_json(*sum.eval3d, {});
+  }
+  if (sum.eval2d) {
+    j["rte100_2d_pct"] = number_or_null(sum.eval2d->rte100_pct);
+    j["ape_rmse_2d_m"] = number_or_null(sum.eval2d->ape_rmse_m);
+    eval::EvalOptions o2;
+    o2.planar = true;
+    j["eval_2d"] = eval_to_json(*sum.eval2d, o2);
+  }
+  std::ofstream(fs::path(out_dir) / "summary.json") << j.dump(2) << "\n";
+  return sum;
+}
+
+std::string format_summary(const RunSummary& s) {
+  char buf[1024];
+  std::string out;
+  std::snprintf(buf, sizeof buf,
+                "%s on %s: %d scans, %d registration failures, %d without a submap\n"
+                "  processing %.2f ms/scan median (p99 %.2f), decode %.2f ms median, peak RSS %.0f MB\n",
+                s.method.c_str(), s.sequence.c_str(), s.scans, s.registration_failures, s.no_submap,
+                s.median_ms_per_scan, s.p99_ms_per_scan, s.decode_ms_median, s.peak_rss_mb);
+  out += buf;
+  if (s.eval3d) {
+    std::snprintf(buf, sizeof buf,
+                  "  RTE(100 m) %.2f %% (2-D %.2f %%), APE %.2f m, final error %.2f m, KITTI t_err %.2f %% over %.0f m\n",
+                  s.eval3d->rte100_pct, s.eval2d ? s.eval2d->rte100_pct : NAN, s.eval3d->ape_rmse_m,
+                  s.eval3d->final_error_m, s.eval3d->kitti.t_err_pct, s.eval3d->ref_path_length_m);
+    out += buf;
+  }
+  for (const auto& w : s.warnings) out += "  warning: " + w + "\n";
+  if (!s.error.empty()) out += "  STOPPED on bad input: " + s.error + "\n";
+  return out;
+}
+
+}  // namespace tiro::cli

@@ -1,0 +1,63 @@
+#include <cstdio>
+
+#include "commands.hpp"
+#include "pipeline.hpp"
+#include "tiro/io/fomo_source.hpp"
+#include "tiro/io/odometry_config.hpp"
+#include "tiro/sim/sim_config.hpp"
+
+namespace tiro::cli {
+
+Runner add_run_command(CLI::App& app) {
+  struct Args {
+    std::string session, sim, season = "winter", config, sim_config, out, method = "tiro";
+    std::uint64_t seed = 1;
+    double duration = 0;
+    bool quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("run", "Run odometry on a FoMo session folder or on the simulator (streamed)");
+  cmd->add_option("session", a->session, "FoMo session folder (navtech/, vectornav.csv, calib/)");
+  cmd->add_option("--sim", a->sim, "stream a simulated scenario instead: red | orange | quarry")
+      ->check(CLI::IsMember({"red", "orange", "quarry"}));
+  cmd->add_option("--season", a->season, "simulated season")->check(CLI::IsMember({"summer", "fall", "winter", "spring"}));
+  cmd->add_option("--seed", a->seed, "simulator seed");
+  cmd->add_option("--sim-config", a->sim_config, "scenario YAML for --sim");
+  cmd->add_option("--duration", a->duration, "simulate only the first N seconds (0 = all)");
+  cmd->add_option("--config", a->config, "odometry YAML on top of the method's defaults");
+  std::string methods;
+  for (const auto& m : io::odometry_method_names()) methods += (methods.empty() ? "" : " | ") + m;
+  cmd->add_option("--method", a->method, "method: " + methods)->check(CLI::IsMember(io::odometry_method_names()));
+  cmd->add_option("--out", a->out, "output folder")->required();
+  cmd->add_flag("--quiet", a->quiet, "no progress bar, no config echo");
+  return [a]() {
+    if (a->session.empty() == a->sim.empty()) {
+      std::fprintf(stderr, "tiro run: give either a session folder or --sim SCENARIO\n");
+      return 2;
+    }
+    RunOptions opt;
+    opt.method = a->method;
+    opt.config_path = a->config;
+    opt.progress = !a->quiet;
+    opt.print_config = !a->quiet;
+    RunSummary s;
+    if (!a->sim.empty()) {
+      auto cfg = sim::make_simulator_config(a->sim, a->season, a->seed, a->sim_config);
+      if (a->duration > 0) cfg.max_duration_s = a->duration;
+      sim::Simulator simulator(cfg);
+      s = run_pipeline(simulator, opt, a->out);
+    } else {
+      io::FomoSource src(a->session);
+      s = run_pipeline(src, opt, a->out);
+    }
+    std::printf("%s", format_summary(s).c_str());
+    std::printf("  wrote %s/{trajectory.tum,trajectory.kitti,diagnostics.csv,config.yaml,summary.json}\n", a->out.c_str());
+    if (!s.error.empty()) {
+      std::fprintf(stderr, "tiro: error: %s\n", s.error.c_str());
+      return 2;
+    }
+    return 0;
+  };
+}
+
+}  // namespace tiro::cli

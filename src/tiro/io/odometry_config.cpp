@@ -1,0 +1,78 @@
+#include "tiro/io/odometry_config.hpp"
+
+namespace tiro::io {
+
+std::vector<std::string> odometry_method_names() {
+  return {"tiro", "tiro-no-tilt-filter", "tiro-nearest-submap", "tiro-no-deskew", "tiro-trans-deskew", "radar-only",
+          "gyro-prior"};
+}
+
+OdometryConfig odometry_preset(const std::string& m) {
+  OdometryConfig c;
+  if (m == "tiro") return c;
+  if (m == "tiro-no-tilt-filter") {
+    c.tilt_filter.enabled = false;
+  } else if (m == "tiro-nearest-submap") {
+    c.submaps.tilt_proximity = false;
+  } else if (m == "tiro-no-deskew") {
+    c.deskew.rotation = false;
+  } else if (m == "tiro-trans-deskew") {
+    c.deskew.translation = true;
+  } else if (m == "radar-only") {
+    c.imu.source = OrientationSource::kNone;
+    c.tilt_filter.enabled = false;
+    c.submaps.tilt_proximity = false;
+  } else if (m == "gyro-prior") {
+    // RT&R-style: heading prior from the z-axis gyro alone; flat-world assumption otherwise.
+    c.imu.source = OrientationSource::kGyroZ;
+    c.tilt_filter.enabled = false;
+    c.submaps.tilt_proximity = false;
+  } else {
+    std::string names;
+    for (const auto& n : odometry_method_names()) names += (names.empty() ? "" : ", ") + n;
+    throw ConfigError("unknown method '" + m + "' (expected one of: " + names + ")");
+  }
+  return c;
+}
+
+void load_odometry_config(const std::string& path, OdometryConfig& cfg) {
+  load_yaml_config(path, cfg, [](OdometryConfig& c, YamlLoader& v) { visit_odometry_config(c, v); });
+  validate(cfg);
+}
+
+std::string odometry_config_yaml(const OdometryConfig& cfg) {
+  return dump_yaml_config(cfg, [](OdometryConfig& c, YamlDumper& v) { visit_odometry_config(c, v); });
+}
+
+void validate(const OdometryConfig& c) {
+  auto req = [](bool ok, const std::string& what) {
+    if (!ok) throw ConfigError("invalid configuration: " + what);
+  };
+  req(c.features.k >= 1 && c.features.k <= 1000, "features.k must be in 1..1000");
+  req(c.features.r_min_m >= 0 && c.features.r_max_m > c.features.r_min_m, "features: need 0 <= r_min_m < r_max_m");
+  req(c.features.tau_raw >= 0 && c.features.tau_raw <= 255, "features.tau_raw must be in 0..255");
+  req(c.imu.static_window_s >= 0, "imu.static_window_s must be >= 0");
+  req(c.imu.madgwick_beta >= 0 && c.imu.madgwick_beta <= 10, "imu.madgwick_beta must be in 0..10");
+  req(c.tilt_filter.gamma_m > 0, "tilt_filter.gamma_m must be > 0");
+  req(c.tilt_filter.tau_tilt > 0 && c.tilt_filter.tau_tilt <= 1, "tilt_filter.tau_tilt must be in (0, 1]");
+  req(c.submaps.r_submap_m > 0, "submaps.r_submap_m must be > 0");
+  req(c.submaps.theta_tilt_deg > 0, "submaps.theta_tilt_deg must be > 0");
+  req(c.submaps.max_submaps >= 1, "submaps.max_submaps must be >= 1");
+  req(c.icp.voxel_m > 0, "registration.voxel_m must be > 0");
+  req(c.icp.knn >= 1 && c.icp.knn <= 16, "registration.knn must be in 1..16");
+  req(c.icp.max_correspondence_m > 0, "registration.max_correspondence_m must be > 0");
+  req(c.icp.kernel_scale_m > 0, "registration.kernel_scale_m must be > 0");
+  req(c.icp.max_iterations >= 1, "registration.max_iterations must be >= 1");
+}
+
+void set_extrinsics(OdometryConfig& cfg, const FrameTree& tree, const std::string& radar, const std::string& imu,
+                    const std::string& base) {
+  try {
+    cfg.T_base_radar = tree.lookup(base, radar);
+    if (tree.has_frame(imu)) cfg.T_base_imu = tree.lookup(base, imu);
+  } catch (const std::out_of_range& e) {
+    throw ConfigError(std::string("calibration: ") + e.what());
+  }
+}
+
+}  // namespace tiro::io

@@ -1,0 +1,80 @@
+// YAML form of tiro::OdometryConfig and the method presets (`tiro run --method NAME`).
+// Parameter meanings, units, ranges and reasons are documented on the structs in src/tiro/core.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "tiro/core/odometry.hpp"
+#include "tiro/io/frame_tree.hpp"
+#include "tiro/io/yaml_visit.hpp"
+
+namespace tiro::io {
+
+template <typename V>
+void visit_odometry_config(OdometryConfig& c, V& v) {
+  v.section("imu", [&](auto& s) {
+    s.field_enum("orientation_source", c.imu.source,
+                 EnumNames<OrientationSource>{{"madgwick", OrientationSource::kMadgwick},
+                                              {"gyro_z", OrientationSource::kGyroZ},
+                                              {"none", OrientationSource::kNone}});
+    s.field("static_window_s", c.imu.static_window_s);
+    s.field("madgwick_beta", c.imu.madgwick_beta);
+    s.field("max_static_gyro_std_rad_s", c.imu.max_static_gyro_std_rad_s);
+  });
+  v.section("features", [&](auto& s) {
+    s.field("k", c.features.k);
+    s.field("r_min_m", c.features.r_min_m);
+    s.field("r_max_m", c.features.r_max_m);
+    s.field("tau_raw", c.features.tau_raw);
+    s.field("peaks_only", c.features.peaks_only);
+  });
+  v.section("deskew", [&](auto& s) {
+    s.field("rotation", c.deskew.rotation);
+    s.field("translation", c.deskew.translation);
+  });
+  v.section("tilt_filter", [&](auto& s) {
+    s.field("enabled", c.tilt_filter.enabled);
+    s.field("gamma_m", c.tilt_filter.gamma_m);
+    s.field("tau_tilt", c.tilt_filter.tau_tilt);
+  });
+  v.section("submaps", [&](auto& s) {
+    s.field("r_submap_m", c.submaps.r_submap_m);
+    s.field("theta_tilt_deg", c.submaps.theta_tilt_deg);
+    s.field("tilt_proximity", c.submaps.tilt_proximity);
+    s.field("max_submaps", c.submaps.max_submaps);
+    s.field_enum("on_no_submap", c.on_no_submap,
+                 EnumNames<NoSubmapPolicy>{{"reset_velocity", NoSubmapPolicy::kResetVelocity},
+                                           {"keep_velocity", NoSubmapPolicy::kKeepVelocity}});
+  });
+  v.section("registration", [&](auto& s) {
+    s.field("voxel_m", c.icp.voxel_m);
+    s.field("knn", c.icp.knn);
+    s.field("max_correspondence_m", c.icp.max_correspondence_m);
+    s.field_enum("kernel", c.icp.kernel,
+                 EnumNames<RobustKernel>{{"none", RobustKernel::kNone}, {"huber", RobustKernel::kHuber},
+                                         {"cauchy", RobustKernel::kCauchy}});
+    s.field("kernel_scale_m", c.icp.kernel_scale_m);
+    s.field("max_iterations", c.icp.max_iterations);
+    s.field("converged_translation_m", c.icp.converged_translation_m);
+    s.field("converged_rotation_rad", c.icp.converged_rotation_rad);
+    s.field("min_correspondences", c.icp.min_correspondences);
+    s.field("max_correction_m", c.icp.max_correction_m);
+    s.field("max_correction_deg", c.icp.max_correction_deg);
+  });
+}
+
+/// Methods of `tiro run --method`: the paper's method, its ablations and the RT&R-style prior.
+std::vector<std::string> odometry_method_names();
+/// Preset for a method name; throws ConfigError for an unknown one.
+OdometryConfig odometry_preset(const std::string& method);
+/// Applies a user YAML on top of `cfg` (unknown keys and bad values throw).
+void load_odometry_config(const std::string& path, OdometryConfig& cfg);
+std::string odometry_config_yaml(const OdometryConfig& cfg);
+/// Checks ranges; throws ConfigError naming the key.
+void validate(const OdometryConfig& cfg);
+/// Extrinsics from the frame tree: base_link -> navtech and base_link -> vectornav.
+void set_extrinsics(OdometryConfig& cfg, const FrameTree& tree, const std::string& radar_frame = "navtech",
+                    const std::string& imu_frame = "vectornav", const std::string& base_frame = "base_link");
+
+}  // namespace tiro::io
