@@ -15,7 +15,7 @@ Runner add_sim_command(CLI::App& app) {
     std::uint64_t seed = 1;
     double duration = 0;
     std::vector<int> picture_scans;
-    bool pictures = false, quiet = false;
+    bool pictures = false, quiet = false, force = false;
   };
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("sim", "Simulate a FoMo-format session (radar PNGs, 200 Hz IMU, ground truth)");
@@ -29,7 +29,18 @@ Runner add_sim_command(CLI::App& app) {
   cmd->add_flag("--pictures", a->pictures, "also write a top view and a Cartesian image of some scans");
   cmd->add_option("--picture-scan", a->picture_scans, "scan indices for Cartesian images (default: a few)");
   cmd->add_flag("--quiet", a->quiet, "no progress bar");
+  cmd->add_flag("--force", a->force, "replace the scans of an existing session folder");
   return [a]() {
+    namespace fs = std::filesystem;
+    const fs::path radar_dir = fs::path(a->out) / "navtech";
+    if (fs::is_directory(radar_dir) && !fs::is_empty(radar_dir)) {
+      if (!a->force) {
+        std::fprintf(stderr, "tiro sim: %s already holds scans; use --force to replace them or pick another --out\n",
+                     radar_dir.c_str());
+        return 2;
+      }
+      fs::remove_all(radar_dir);
+    }
     auto cfg = sim::make_simulator_config(a->scenario, a->season, a->seed, a->config);
     if (a->duration > 0) cfg.max_duration_s = a->duration;
     sim::Simulator simulator(cfg);

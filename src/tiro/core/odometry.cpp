@@ -21,6 +21,7 @@ const char* to_string(ScanStatus s) {
     case ScanStatus::kRegistrationFailed: return "registration_failed";
     case ScanStatus::kNoSubmap: return "no_submap";
     case ScanStatus::kImuNotReady: return "imu_not_ready";
+    case ScanStatus::kRegisteredFallback: return "registered_fallback";
   }
   return "?";
 }
@@ -144,12 +145,17 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
 
   t = Clock::now();
   Submap* submap = submaps_.lookup(T_pred);
+  bool fallback = false;
+  if (!submap && have_pose_ && cfg_.on_no_submap == NoSubmapPolicy::kNearestWithTiltFilter) {
+    submap = submaps_.lookup(T_pred, /*check_tilt=*/false);
+    fallback = submap != nullptr;
+  }
   d.ms_lookup = ms_since(t);
 
   Eigen::Isometry3d T_est = T_pred;
   if (!submap) {
     d.status = ScanStatus::kNoSubmap;
-    if (have_pose_ && cfg_.on_no_submap == NoSubmapPolicy::kResetVelocity) {
+    if (have_pose_) {
       velocity_world_.setZero();
       T_est.translation() = T_world_radar_.translation();
     }
@@ -185,6 +191,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
       d.status = ScanStatus::kRegistrationFailed;
       d.failure = icp.failure;
     } else {
+      if (fallback) d.status = ScanStatus::kRegisteredFallback;
       // Lift the 2-D result in the submap plane back to 6-DoF; motion stays in that plane.
       Eigen::Isometry3d T_sub_scan = Eigen::Isometry3d::Identity();
       const double yaw = std::atan2(icp.T_target_source.linear()(1, 0), icp.T_target_source.linear()(0, 0));

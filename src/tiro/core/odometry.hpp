@@ -35,9 +35,18 @@ struct ImuConfig {
   double max_static_gyro_std_rad_s = 0.02;
 };
 
+/// What happens when no stored submap is within r_submap AND theta_tilt of the prediction.
+/// The paper resets the velocity to zero; it does not say what the pose of that scan is.
 enum class NoSubmapPolicy {
-  kResetVelocity,  ///< paper: conservative, the velocity estimate is reset to zero
-  kKeepVelocity,   ///< keep the constant-velocity prediction
+  /// The scan is not registered: its pose is the previous pose (zero velocity), velocity is
+  /// reset and the scan starts a new submap. The literal reading of the paper; every such scan
+  /// loses one sweep of motion (~0.3 m at 1.3 m/s), which adds up where the tilt keeps changing.
+  kResetVelocity,
+  /// The scan is registered against the NEAREST submap within r_submap whatever its tilt, with
+  /// the tilt filter removing the points whose height differs (which is what the filter is
+  /// for), from the constant-velocity prior; it then starts a new submap at its own tilt.
+  /// Falls back to kResetVelocity when no submap is within r_submap at all.
+  kNearestWithTiltFilter,
 };
 
 struct OdometryConfig {
@@ -47,7 +56,7 @@ struct OdometryConfig {
   TiltFilterConfig tilt_filter;
   SubmapConfig submaps;
   IcpConfig icp;
-  NoSubmapPolicy on_no_submap = NoSubmapPolicy::kResetVelocity;
+  NoSubmapPolicy on_no_submap = NoSubmapPolicy::kNearestWithTiltFilter;
   /// Extrinsics (from calib/transforms.json): radar and IMU in the body frame (base_link).
   Eigen::Isometry3d T_base_radar = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_base_imu = Eigen::Isometry3d::Identity();
@@ -57,6 +66,7 @@ enum class ScanStatus {
   kRegistered,
   kRegistrationFailed,  ///< ICP rejected; the prior was used
   kNoSubmap,            ///< no compatible submap; new submap started from the prior
+  kRegisteredFallback,  ///< no tilt-compatible submap: registered to the nearest one
   kImuNotReady,         ///< inside the static window: pose held at the start
 };
 const char* to_string(ScanStatus s);

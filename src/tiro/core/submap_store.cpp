@@ -17,11 +17,11 @@ bool SubmapStore::compatible(const Submap& s, const Eigen::Isometry3d& T, bool c
   return !check_tilt || tilt_between(s.T_world_anchor.linear(), T.linear()) < deg2rad(cfg_.theta_tilt_deg);
 }
 
-Submap* SubmapStore::lookup(const Eigen::Isometry3d& T) {
+Submap* SubmapStore::lookup(const Eigen::Isometry3d& T, bool check_tilt) {
   Submap* best = nullptr;
   double best_d = std::numeric_limits<double>::infinity();
   for (auto& s : submaps_) {
-    if (!compatible(*s, T, cfg_.tilt_proximity)) continue;
+    if (!compatible(*s, T, check_tilt && cfg_.tilt_proximity)) continue;
     const double d = (s->T_world_anchor.translation() - T.translation()).norm();
     if (d < best_d) {
       best_d = d;

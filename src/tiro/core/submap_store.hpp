@@ -38,7 +38,8 @@ class SubmapStore {
  public:
   SubmapStore(SubmapConfig cfg, double voxel_m) : cfg_(cfg), voxel_m_(voxel_m) {}
   /// The submap to register against for a scan predicted at T_world_radar, or nullptr.
-  Submap* lookup(const Eigen::Isometry3d& T_world_radar);
+  /// check_tilt = false ignores theta_tilt (the fallback of NoSubmapPolicy).
+  Submap* lookup(const Eigen::Isometry3d& T_world_radar, bool check_tilt = true);
   /// Merges points (radar frame at T_world_radar) into `matched` when the pose is still within
   /// r_submap and theta_tilt of its anchor; otherwise starts a new submap there.
   /// Returns the id of the submap that received the scan.

@@ -45,7 +45,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("max_submaps", c.submaps.max_submaps);
     s.field_enum("on_no_submap", c.on_no_submap,
                  EnumNames<NoSubmapPolicy>{{"reset_velocity", NoSubmapPolicy::kResetVelocity},
-                                           {"keep_velocity", NoSubmapPolicy::kKeepVelocity}});
+                                           {"nearest_with_tilt_filter", NoSubmapPolicy::kNearestWithTiltFilter}});
   });
   v.section("registration", [&](auto& s) {
     s.field("voxel_m", c.icp.voxel_m);

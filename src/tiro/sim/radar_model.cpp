@@ -31,6 +31,11 @@ RadarRenderer::RadarRenderer(const World& world, RadarModelConfig cfg, std::uint
     for (int j = -half; j <= half; ++j) s += k[j + half] * white[(i + kNoiseBank + j) % kNoiseBank];
     noise_bank_[i] = float(s / std::sqrt(k2));
   }
+  std::exponential_distribution<double> E(1.0);
+  speckle_bank_.resize(1 << 16);
+  for (auto& v : speckle_bank_) v = float(E(rng));
+  if (cfg_.elevation_offsets_deg.size() > 1)
+    elevation_step_rad_ = std::abs(cfg_.elevation_offsets_deg[1] - cfg_.elevation_offsets_deg[0]) * kPi / 180;
   floor_.resize(cfg_.bins);
   for (int b = 0; b < cfg_.bins; ++b) {
     const double r = b * cfg_.bin_m;
@@ -78,6 +83,8 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
   std::vector<RayHit> hits;
   const double to_counts = 10.0 / cfg_.db_per_count;
   const double ghost = std::pow(10.0, cfg_.multipath_db / 10.0);
+  const double clutter = std::pow(10.0, cfg_.ground_clutter_db / 10.0);
+  std::size_t sp = std::size_t(U(rng) * 65536);
   std::int64_t prev_t = std::numeric_limits<std::int64_t>::min();
   for (int a = 0; a < A; ++a) {
     const double t = t_start_s + a * row_dt;
@@ -118,8 +125,26 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
           lo = std::min(lo, centre - cfg_.sidelobe_bins);
           hi = std::max(hi, centre + cfg_.sidelobe_bins);
         };
-        deposit(r, p);
-        if (cfg_.multipath_ghost && p > 1e4) deposit(2 * r, p * ghost);
+        if (h.terrain) {
+          // Distributed ground clutter over the lit range interval, speckled per bin.
+          const double tan_g = std::max(1e-3, cos_inc / std::sqrt(std::max(1e-9, 1 - cos_inc * cos_inc)));
+          const double extent = std::min(cfg_.ground_extent_max_m, h.range_m * elevation_step_rad_ / tan_g);
+          const int b0 = int(std::lround((r - 0.5 * extent) / cfg_.bin_m)) + cfg_.sidelobe_bins;
+          const int b1 = int(std::lround((r + 0.5 * extent) / cfg_.bin_m)) + cfg_.sidelobe_bins;
+          const double pc = p * clutter;
+          for (int b = std::max(0, b0); b <= std::min(int(power.size()) - 1, b1); ++b) {
+            const double rb = (b - cfg_.sidelobe_bins) * cfg_.bin_m;
+            const double fall = std::pow(std::max(r, 1.0) / std::max(rb, 1.0), cfg_.range_exponent);
+            const Eigen::Vector3d q = T_w_r.translation() + d * rb;
+            const float tex = world_.terrain.texture(q.x(), q.y());
+            power[b] += float(pc * fall * tex * (cfg_.speckle ? 0.5f + 0.5f * speckle_bank_[(sp++) & 0xFFFF] : 1.0f));
+          }
+          lo = std::min(lo, std::max(0, b0));
+          hi = std::max(hi, std::min(int(power.size()) - 1, b1));
+        } else {
+          deposit(r, p);
+          if (cfg_.multipath_ghost && p > 1e4) deposit(2 * r, p * ghost);
+        }
       }
     }
     std::uint8_t* row = scan.row(a);
@@ -129,7 +154,12 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
     for (int b = 0; b < cfg_.bins; ++b) {
       double v = floor_[b] + nstd * noise[b];
       const int pb = b + cfg_.sidelobe_bins;
-      if (pb >= lo && pb <= hi && pb < int(power.size()) && power[pb] > 1e-3f) v += to_counts * std::log10(1.0 + power[pb]);
+      if (pb >= lo && pb <= hi && pb < int(power.size()) && power[pb] > 1e-3f) {
+        double sig = to_counts * std::log10(1.0 + power[pb]);
+        const double total = v + sig, knee = cfg_.compression_knee_counts;
+        if (total > knee) sig = knee + cfg_.compression_headroom_counts * std::tanh((total - knee) / cfg_.compression_headroom_counts) - v;
+        v += sig;
+      }
       row[b] = std::uint8_t(std::clamp(std::lround(v), 0L, 255L));
     }
   }

@@ -27,8 +27,17 @@ struct RadarModelConfig {
   /// Vertical beam: rays at these elevations (deg, above the scan plane), weighted by a
   /// Gaussian main lobe of this half-power beam width. A wide-enough fan brings the ground into
   /// view when the vehicle pitches down and loses low features when it pitches up.
-  std::vector<double> elevation_offsets_deg = {-3.0, -1.5, 0.0, 1.5, 3.0};
-  double vertical_hpbw_deg = 3.0;
+  std::vector<double> elevation_offsets_deg = {-4.0, -2.0, 0.0, 2.0, 4.0};
+  double vertical_hpbw_deg = 4.0;
+  /// Ground is a distributed target: a ray that meets the terrain at grazing angle g lights a
+  /// range interval of about r * (elevation spacing) / tan(g) (capped), filled with speckled
+  /// clutter at this level relative to a point return of the same material.
+  double ground_clutter_db = 2.0;
+  double ground_extent_max_m = 25.0;
+  /// Receiver compression: counts above the knee approach knee + headroom (the real scan
+  /// peaks at ~158).
+  double compression_knee_counts = 95.0;
+  double compression_headroom_counts = 70.0;
   /// Returned power = scale * reflectivity * beam gain * cos(incidence) / r^exponent, in units
   /// of the noise power; converted with db_per_count (Navtech: 0.5 dB per 8-bit step).
   double power_scale = 1.6e11;
@@ -37,7 +46,7 @@ struct RadarModelConfig {
   double noise_floor_counts = 28.0;        ///< median noise level at 0 m
   double noise_floor_slope_per_m = 0.04;   ///< fall of the floor with range
   double noise_floor_min_counts = 12.0;
-  double noise_std_counts = 10.0;
+  double noise_std_counts = 9.0;
   double noise_correlation_bins = 1.5;     ///< range correlation of the noise (FFT windowing)
   double spread_sigma_bins = 2.5;          ///< main-lobe width of a point return
   double sidelobe_db = -28.0;              ///< range sidelobe level
@@ -68,6 +77,8 @@ class RadarRenderer {
   std::vector<float> noise_bank_;    ///< correlated unit-variance noise
   std::vector<float> floor_;         ///< per-bin noise floor + leakage
   std::vector<float> kernel_;        ///< range spread kernel, centred
+  std::vector<float> speckle_bank_;  ///< unit-mean exponential samples for clutter bins
+  double elevation_step_rad_ = 0.035;
   struct Ray {
     double az_offset, elev, weight;
   };

@@ -185,9 +185,9 @@ ScenarioConfig default_scenario(const std::string& name, Season season, std::uin
     c.parked_cars = 4;
     c.poles = 4;
     c.urban_trees_per_100m = 0;
-    c.trees_per_100m2_corridor = 0.5;
-    c.trees_per_100m2_sparse = 0.05;
-    c.rocks_per_100m = 1.5;
+    c.trees_per_100m2_corridor = 3.0;
+    c.trees_per_100m2_sparse = 0.4;
+    c.rocks_per_100m = 6;
     c.quarry.enabled = true;
     c.quarry.start_s_m = 700;
     if (name == "quarry") {
@@ -203,7 +203,7 @@ ScenarioConfig default_scenario(const std::string& name, Season season, std::uin
   }
   if (season == Season::kWinter) {
     c.snow_depth_m = name == "red" ? 0.4 : 0.8;
-    c.snowbank_height_m = name == "red" ? 0.8 : 1.4;
+    c.snowbank_height_m = name == "red" ? 0.6 : 1.0;
   } else if (season == Season::kSpring) {
     c.snow_depth_m = 0.25;
     c.snowbank_height_m = 0.4;
@@ -218,19 +218,17 @@ Path make_path(const ScenarioConfig& c) {
     const double r = 12, aspect = 100.0 / 60.0;
     const double straight_sum = (c.loop_length_m - 2 * kPi * r) / 2;  // (w-2r) + (h-2r)
     const double h = (straight_sum + 4 * r) / (1 + aspect), w = aspect * h;
-    const double cx[4] = {w / 2 - r, -w / 2 + r, -w / 2 + r, w / 2 - r};
-    const double cy[4] = {h / 2 - r, h / 2 - r, -h / 2 + r, -h / 2 + r};
+    // Counter-clockwise from the middle of the south side: corners SE, NE, NW, SW.
+    const double cx[4] = {w / 2 - r, w / 2 - r, -w / 2 + r, -w / 2 + r};
+    const double cy[4] = {-h / 2 + r, h / 2 - r, h / 2 - r, -h / 2 + r};
+    xs.push_back(0.0);
+    ys.push_back(-h / 2);
     for (int k = 0; k < 4; ++k)
       for (int i = 0; i <= 60; ++i) {
-        const double a = kPi / 2 * k + kPi / 2 * i / 60.0;
+        const double a = -kPi / 2 + kPi / 2 * k + kPi / 2 * i / 60.0;
         xs.push_back(cx[k] + r * std::cos(a));
         ys.push_back(cy[k] + r * std::sin(a));
       }
-    // Start in the middle of the south side heading east.
-    std::rotate(xs.begin(), xs.begin() + 3 * 61 + 61, xs.end());
-    std::rotate(ys.begin(), ys.begin() + 3 * 61 + 61, ys.end());
-    xs.insert(xs.begin(), 0.0);
-    ys.insert(ys.begin(), -h / 2);
     xs.push_back(0.0);
     ys.push_back(-h / 2);
   } else if (c.closed_loop) {
@@ -328,6 +326,7 @@ World make_world(const ScenarioConfig& c, const Path& path) {
       double h = base;
       Material m = ground_mat;
       double snow_here = snow;
+      double bank = 0;  // plowed snow piled along the road, height above the road surface
       if (ad < 60) {
         QuarryShape q;
         if (c.quarry.enabled) q = quarry_shape(c.quarry, l.s - c.quarry.start_s_m);
@@ -338,7 +337,10 @@ World make_world(const ScenarioConfig& c, const Path& path) {
           // Quarry: flat rock floor out to the walls, then a steep wall back up to the terrain.
           const double wall = smoothstep(c.quarry.wall_offset_m, c.quarry.wall_offset_m + 3.0, ad);
           const double floor_h = centre + l.d * std::tan(q.cross_slope);
-          h = floor_h + wall * std::max(0.0, base - floor_h) + 0.5 * c.quarry.bump_amplitude_m * rough(p.x(), p.y());
+          // Blasted rock walls are rough: metre-scale relief gives the radar something to see.
+          const double relief = 1.5 * wall * hills.fbm(p.x() / 3.0, p.y() / 3.0, 2);
+          h = floor_h + wall * std::max(0.0, base - floor_h) + relief +
+              0.5 * c.quarry.bump_amplitude_m * rough(p.x(), p.y());
           m = Material::kRock;
           snow_here = 0.3 * snow;
         } else {
@@ -350,17 +352,18 @@ World make_world(const ScenarioConfig& c, const Path& path) {
           }
           if (c.snowbank_height_m > 0 && ad > c.snowbank_offset_m - 1.2 && ad < c.snowbank_offset_m + 1.2 && !q.inside) {
             const double x = (ad - c.snowbank_offset_m) / 1.2;
-            h += c.snowbank_height_m * std::cos(x * kPi / 2) * std::cos(x * kPi / 2);
+            bank = c.snowbank_height_m * std::cos(x * kPi / 2) * std::cos(x * kPi / 2);
             m = Material::kSnow;
           }
         }
       }
       if (c.season == Season::kSpring) snow_here *= std::max(0.0, patches.fbm(p.x() / 15, p.y() / 15, 2) * 2.0);
       if (snow_here > 0.05 && m != Material::kSnow) m = (ad <= rw ? m : Material::kSnow);
-      w.terrain.at(i, j) = float(h + snow_here);
+      w.terrain.at(i, j) = float(h + std::max(snow_here, bank));
       w.terrain.material_at(i, j) = m;
     }
   w.terrain.update_max();
+  w.terrain.fill_texture(c.seed * 31 + 4, 1.2);
 
   // Objects, placed in path-local coordinates so they line the route.
   std::uniform_real_distribution<double> U(0, 1);
@@ -457,7 +460,7 @@ World make_world(const ScenarioConfig& c, const Path& path) {
     for (int k = 0; k < int(c.quarry.rocks_per_100m * qlen / 100); ++k) {
       const double s = c.quarry.start_s_m + qlen * U(rng);
       const auto p = along(s, (U(rng) < 0.5 ? -1 : 1) * (rw + 1.5 + (c.quarry.wall_offset_m - rw) * U(rng)));
-      add_rock(p, 0.4 + 1.2 * U(rng));
+      add_rock(p, 0.4 + 1.4 * U(rng));
     }
   }
   w.finalise();

@@ -29,7 +29,7 @@ struct QuarryConfig {
   double cross_slope_deg = 9;    ///< lateral slope on the uphill (roll and lateral slip)
   double bump_amplitude_m = 0.16;  ///< rough floor and uphill: fast roll changes
   double wall_offset_m = 13;     ///< quarry walls rise beyond this lateral distance
-  double rocks_per_100m = 25;
+  double rocks_per_100m = 60;
 };
 
 struct ScenarioConfig {
@@ -59,12 +59,12 @@ struct ScenarioConfig {
   double cell_m = 0.5;
   double margin_m = 110;         ///< terrain beyond the path bounding box (radar range)
   // Objects
-  int buildings = 8;
-  int parked_cars = 20;
-  int poles = 16;
+  int buildings = 12;
+  int parked_cars = 40;
+  int poles = 30;
   double trees_per_100m2_corridor = 0.0;  ///< density between corridor_inner and corridor_outer
   double trees_per_100m2_sparse = 0.0;    ///< density farther out
-  double urban_trees_per_100m = 8.0;
+  double urban_trees_per_100m = 16.0;
   double corridor_inner_m = 5, corridor_outer_m = 30;
   double rocks_per_100m = 0.0;
   // Season

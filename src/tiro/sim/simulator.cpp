@@ -73,7 +73,7 @@ std::optional<Trajectory> Simulator::ground_truth() const {
 }
 
 void Simulator::write_session(const std::string& dir, const std::function<void(std::size_t, std::size_t)>& progress) const {
-  io::FomoSessionWriter w(dir);
+  io::FomoSessionWriter w(dir, /*png_compression_level=*/1);
   w.write_calibration(calib_);
   w.write_imu(imu_);
   Trajectory gt10;

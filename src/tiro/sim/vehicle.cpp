@@ -71,7 +71,7 @@ GroundTruth simulate_vehicle(const ScenarioConfig& c, const Path& path, const Wo
     if (t >= c.static_start_s && s < L) {
       const double target = vlim_at(s + v * 0.5);  // look ahead half a second
       v = std::clamp(target, v - c.max_accel_m_s2 * dt, v + c.max_accel_m_s2 * dt);
-      v = std::max(v, s < L - 0.5 ? 0.05 : 0.0);
+      v = std::max(v, 0.05);  // creep to the end of the path so the run always finishes
       s = std::min(L, s + v * dt);
     } else if (s >= L) {
       v = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 namespace tiro::sim {
 
@@ -52,6 +53,20 @@ Material Heightfield::material(double x, double y) const {
   const int i = std::clamp(static_cast<int>(std::lround((x - x0_) / cell_)), 0, nx_ - 1);
   const int j = std::clamp(static_cast<int>(std::lround((y - y0_) / cell_)), 0, ny_ - 1);
   return mat_[std::size_t(j) * nx_ + i];
+}
+
+float Heightfield::texture(double x, double y) const {
+  if (tex_.empty()) return 1.f;
+  const int i = std::clamp(static_cast<int>((x - x0_) / cell_), 0, nx_ - 1);
+  const int j = std::clamp(static_cast<int>((y - y0_) / cell_), 0, ny_ - 1);
+  return tex_[std::size_t(j) * nx_ + i];
+}
+
+void Heightfield::fill_texture(std::uint64_t seed, double sigma) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> N(0, 1);
+  tex_.resize(h_.size());
+  for (auto& t : tex_) t = float(std::exp(sigma * N(rng) - 0.5 * sigma * sigma));
 }
 
 void Heightfield::update_max() { max_h_ = h_.empty() ? 0 : *std::max_element(h_.begin(), h_.end()); }
@@ -196,7 +211,7 @@ bool World::terrain_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
         (qm.z() - terrain.height(qm.x(), qm.y()) < 0 ? b : a) = m;
       }
       const Eigen::Vector3d qh = o + b * d;
-      hit = {b, terrain.normal(qh.x(), qh.y()), terrain.material(qh.x(), qh.y())};
+      hit = {b, terrain.normal(qh.x(), qh.y()), terrain.material(qh.x(), qh.y()), true};
       return true;
     }
     prev_t = t;
@@ -229,7 +244,7 @@ void World::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_
         if (!intersect(primitives[k], o, d, limit, t, n)) continue;
         const Eigen::Vector3d q = o + t * d;
         if (q.z() < terrain.height(q.x(), q.y())) continue;  // buried (e.g. under snow)
-        hits.push_back({t, n, primitives[k].material});
+        hits.push_back({t, n, primitives[k].material, false});
       }
     }
   }

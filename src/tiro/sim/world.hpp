@@ -24,6 +24,11 @@ class Heightfield {
   double height(double x, double y) const;
   Eigen::Vector3d normal(double x, double y) const;
   Material material(double x, double y) const;
+  /// World-fixed backscatter texture of the ground (log-normal, mean ~1): the speckle of a
+  /// static distributed target is a property of the place, so ground returns repeat from scan
+  /// to scan instead of forming a ring that moves with the vehicle.
+  float texture(double x, double y) const;
+  void fill_texture(std::uint64_t seed, double sigma);
   float& at(int i, int j) { return h_[j * nx_ + i]; }
   Material& material_at(int i, int j) { return mat_[j * nx_ + i]; }
   Eigen::Vector2d node(int i, int j) const { return {x0_ + i * cell_, y0_ + j * cell_}; }
@@ -40,6 +45,7 @@ class Heightfield {
   double max_h_ = 0;
   std::vector<float> h_;
   std::vector<Material> mat_;
+  std::vector<float> tex_;
 };
 
 struct Primitive {
@@ -54,6 +60,7 @@ struct RayHit {
   double range_m;
   Eigen::Vector3d normal;
   Material material;
+  bool terrain = false;  ///< distributed (ground) return rather than an object
 };
 
 class World {
