@@ -80,6 +80,14 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source, const std:
       }
     }
     res.correspondences = pairs;
+    if (cfg.prior_weight > 0 && pairs >= cfg.min_correspondences && sw > 0) {
+      const double wv = cfg.prior_weight * sw / 4.0;
+      static const Eigen::Vector2d kVirtual[4] = {{10, 0}, {-10, 0}, {0, 10}, {0, -10}};
+      for (const auto& v : kVirtual) {
+        buf.push_back({res.T_target_source * v, initial * v, wv});
+        sw += wv;
+      }
+    }
     if (pairs < cfg.min_correspondences || sw <= 0) {
       res.failure = "too few correspondences (" + std::to_string(pairs) + ")";
       res.T_target_source = initial;
@@ -92,7 +100,7 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source, const std:
     ms /= sw;
     mt /= sw;
     for (const auto& p : buf) H += p.w * (p.s - ms) * (p.t - mt).transpose();
-    res.rmse_m = std::sqrt(sum_r2 / sw);
+    res.rmse_m = std::sqrt(sum_r2 / std::max(1e-12, sw));
     // Closed-form 2-D rotation maximising sum w (t - mt) . R (s - ms).
     const double dtheta = std::atan2(H(0, 1) - H(1, 0), H(0, 0) + H(1, 1));
     const Eigen::Rotation2Dd dR(dtheta);

@@ -23,15 +23,25 @@ struct IcpConfig {
   /// offers it and it matches the tilt filter's weighting), scale 0.5 m (half a voxel).
   RobustKernel kernel = RobustKernel::kCauchy;
   double kernel_scale_m = 0.5;
+  /// Weight of the prior, as a fraction of the total pair weight. 0 uses the prior only as the
+  /// initial guess (the paper). A small value (default 0.05) adds four virtual pairs, 10 m
+  /// from the scan centre, that tie the result to the prior: where the geometry constrains a
+  /// direction well the data wins, where it does not (corridors, ditches, open snow) the
+  /// registration stays near constant velocity instead of sliding along the degenerate
+  /// direction. Range 0..1.
+  double prior_weight = 0.05;
   /// Iteration cap and convergence thresholds on the per-iteration update.
   int max_iterations = 40;
   double converged_translation_m = 1e-4;
   double converged_rotation_rad = 1e-5;
   /// Divergence checks: fewer pairs than this, or a correction from the prior larger than these
-  /// bounds, marks the registration failed (the caller falls back to the prior).
+  /// bounds, marks the registration failed (the caller falls back to the prior). The prior is
+  /// constant velocity + IMU rotation: in 0.25 s a ground vehicle (< 4 m/s^2, the IMU tracking
+  /// rotation to a fraction of a degree) deviates from it by centimetres, so a metre or five
+  /// degrees of correction means the registration locked onto the wrong structure.
   int min_correspondences = 25;
-  double max_correction_m = 4.0;
-  double max_correction_deg = 20.0;
+  double max_correction_m = 1.0;
+  double max_correction_deg = 5.0;
 };
 
 /// KD-tree over 2-D target points (nanoflann).

@@ -192,11 +192,22 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
       d.failure = icp.failure;
     } else {
       if (fallback) d.status = ScanStatus::kRegisteredFallback;
-      // Lift the 2-D result in the submap plane back to 6-DoF; motion stays in that plane.
+      // Lift the 2-D result back to 6-DoF. x, y come from the registration in the submap
+      // plane; z is chosen so that the displacement since the previous scan lies in the
+      // vehicle's own plane (mean of the previous and current radar normals): a ground vehicle
+      // moves along its chassis plane, which on a 28 deg slope is far from the submap's plane.
       Eigen::Isometry3d T_sub_scan = Eigen::Isometry3d::Identity();
       const double yaw = std::atan2(icp.T_target_source.linear()(1, 0), icp.T_target_source.linear()(0, 0));
       T_sub_scan.linear() = rot_z(yaw) * R_tilt;
-      T_sub_scan.translation() << icp.T_target_source.translation(), 0.0;
+      const Eigen::Vector2d xy = icp.T_target_source.translation();
+      double z = 0.0;
+      if (have_pose_) {
+        const Eigen::Isometry3d T_sub_prev = submap->T_world_anchor.inverse() * T_world_radar_;
+        const Eigen::Vector3d n = (T_sub_scan.linear().col(2) + T_sub_prev.linear().col(2)).normalized();
+        const Eigen::Vector3d p = T_sub_prev.translation();
+        z = std::abs(n.z()) > 0.3 ? p.z() - (n.x() * (xy.x() - p.x()) + n.y() * (xy.y() - p.y())) / n.z() : 0.0;
+      }
+      T_sub_scan.translation() << xy, z;
       const Eigen::Isometry3d T_icp = submap->T_world_anchor * T_sub_scan;
       const double dyaw = wrap_angle(heading_of(T_icp.linear()) - heading_of(T_pred.linear()));
       if (cfg_.imu.source == OrientationSource::kNone) {
@@ -213,7 +224,11 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   t = Clock::now();
   if (have_pose_) {
     const double dt = double(t0 - t_prev_us_) * 1e-6;
-    if (dt > 0 && d.status != ScanStatus::kNoSubmap) {
+    if (d.status == ScanStatus::kRegistrationFailed) {
+      // The prior was used because the registration was rejected; the velocity that led
+      // there is suspect, so start the next scan from rest rather than compounding it.
+      velocity_world_.setZero();
+    } else if (dt > 0 && d.status != ScanStatus::kNoSubmap) {
       velocity_world_ = (T_est.translation() - T_world_radar_.translation()) / dt;
       if (cfg_.imu.source == OrientationSource::kNone)
         yaw_rate_ = wrap_angle(heading_of(T_est.linear()) - heading_of(T_world_radar_.linear())) / dt;

@@ -55,6 +55,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
                  EnumNames<RobustKernel>{{"none", RobustKernel::kNone}, {"huber", RobustKernel::kHuber},
                                          {"cauchy", RobustKernel::kCauchy}});
     s.field("kernel_scale_m", c.icp.kernel_scale_m);
+    s.field("prior_weight", c.icp.prior_weight);
     s.field("max_iterations", c.icp.max_iterations);
     s.field("converged_translation_m", c.icp.converged_translation_m);
     s.field("converged_rotation_rad", c.icp.converged_rotation_rad);

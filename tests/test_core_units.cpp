@@ -1,0 +1,246 @@
+// Each estimator unit against an analytic case.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "test_helpers.hpp"
+#include "tiro/core/deskew.hpp"
+#include "tiro/core/geometry.hpp"
+#include "tiro/core/icp2d.hpp"
+#include "tiro/core/imu_orientation.hpp"
+#include "tiro/core/kstrongest.hpp"
+#include "tiro/core/submap_store.hpp"
+#include "tiro/core/tilt_filter.hpp"
+
+using namespace tiro;
+
+namespace {
+double angle_between(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  return rad2deg(a.angularDistance(b));
+}
+}  // namespace
+
+TEST(Madgwick, MatchesClassicReferenceOnRealImuLog) {
+  // x-io MadgwickAHRSupdateIMU in double precision, 100 Hz fixed, beta 0.1, identity start.
+  std::ifstream in(test::fixture("imu/sensor_data.csv"));
+  ASSERT_TRUE(in.good());
+  std::string line;
+  std::getline(in, line);  // header
+  MadgwickFilter f(0.1);
+  const std::map<int, Eigen::Quaterniond> ref = {
+      {0, {0.999999501, -0.000997335, -0.000062802, 0.000009433}},
+      {100, {0.999943883, -0.010585312, -0.000210923, 0.000370297}},
+      {1000, {0.999886680, -0.014712105, -0.002463188, 0.002028178}},
+      {10000, {-0.998405919, 0.011680212, -0.001340812, 0.055203225}},
+      {13513, {-0.998456929, 0.011288347, 0.000286144, 0.054371422}}};
+  int idx = 0, checked = 0;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<double> v;
+    std::string cell;
+    while (std::getline(ss, cell, ',')) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 10u);
+    const Eigen::Vector3d gyro = Eigen::Vector3d(v[1], v[2], v[3]) * (M_PI / 180.0);
+    f.update(gyro, Eigen::Vector3d(v[4], v[5], v[6]), 0.01);
+    if (ref.count(idx)) {
+      EXPECT_LT(angle_between(f.orientation(), ref.at(idx).normalized()), 1e-3) << "row " << idx;
+      ++checked;
+    }
+    ++idx;
+  }
+  EXPECT_EQ(checked, 5);
+}
+
+TEST(Madgwick, ConvergesToAKnownStaticTilt) {
+  const Eigen::Matrix3d R = from_roll_pitch_yaw(deg2rad(12), deg2rad(-20), 0);
+  const Eigen::Vector3d accel = R.transpose() * Eigen::Vector3d(0, 0, 9.81);
+  MadgwickFilter f(0.1);
+  for (int i = 0; i < 4000; ++i) f.update(Eigen::Vector3d::Zero(), accel, 0.005);
+  const Eigen::Vector3d rpy = roll_pitch_yaw(f.orientation().toRotationMatrix());
+  EXPECT_NEAR(rad2deg(rpy.x()), 12, 0.05);
+  EXPECT_NEAR(rad2deg(rpy.y()), -20, 0.05);
+  // The accelerometer initialiser gives the same tilt at once.
+  const Eigen::Vector3d rpy0 = roll_pitch_yaw(tilt_from_accel(accel).toRotationMatrix());
+  EXPECT_NEAR(rad2deg(rpy0.x()), 12, 1e-9);
+  EXPECT_NEAR(rad2deg(rpy0.y()), -20, 1e-9);
+}
+
+TEST(StaticWindow, BiasIsTheMeanGyro) {
+  std::vector<ImuSample> s;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> N(0, 1e-3);
+  for (int i = 0; i < 4000; ++i)
+    s.push_back({i * 5000LL, Eigen::Vector3d(0.01 + N(rng), -0.02 + N(rng), 0.003 + N(rng)), {0, 0, 9.8}});
+  const auto e = estimate_static_window(s, 10.0);
+  EXPECT_EQ(e.samples, 2001);  // t <= 10 s
+  EXPECT_NEAR(e.gyro_bias_rad_s.x(), 0.01, 1e-4);
+  EXPECT_NEAR(e.gyro_bias_rad_s.y(), -0.02, 1e-4);
+  EXPECT_NEAR(e.gyro_bias_rad_s.z(), 0.003, 1e-4);
+}
+
+TEST(OrientationBuffer, SlerpsBetweenSamples) {
+  OrientationBuffer b;
+  b.push(0, Eigen::Quaterniond::Identity());
+  b.push(1000, Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ())));
+  const auto q = b.at(250);
+  ASSERT_TRUE(q);
+  EXPECT_NEAR(heading_of(q->toRotationMatrix()), 0.05, 1e-12);
+}
+
+TEST(KStrongest, CraftedAzimuth) {
+  PolarScan s;
+  s.num_bins = 300;
+  s.range_resolution_m = 0.5;
+  s.azimuth_t_us = {100, 725};
+  s.encoder = {0, 1400};
+  s.azimuth_rad = {0.0, M_PI / 2};
+  s.intensity.assign(600, 10);
+  auto* r0 = s.row(0);
+  r0[5] = 250;    // 2.5 m: inside r_min -> ignored
+  r0[20] = 90;    // 10 m
+  r0[40] = 200;   // 20 m
+  r0[41] = 61;    // just above tau
+  r0[60] = 60;    // not above tau (strict)
+  r0[100] = 120;  // 50 m
+  r0[250] = 255;  // 125 m: beyond r_max
+  s.row(1)[30] = 100;
+  KStrongestConfig cfg;
+  cfg.k = 3;
+  const auto pts = extract_k_strongest(s, cfg);
+  ASSERT_EQ(pts.size(), 4u);
+  EXPECT_NEAR(pts[0].p.x(), 20.0, 1e-12);  // strongest first
+  EXPECT_NEAR(pts[1].p.x(), 50.0, 1e-12);
+  EXPECT_NEAR(pts[2].p.x(), 10.0, 1e-12);
+  EXPECT_EQ(pts[0].t_us, 100);
+  // Second azimuth at 90 deg: the point lies on +y, with that row's stamp.
+  EXPECT_NEAR(pts[3].p.x(), 0.0, 1e-9);
+  EXPECT_NEAR(pts[3].p.y(), 15.0, 1e-12);
+  EXPECT_EQ(pts[3].t_us, 725);
+  // Peaks-only keeps one return per local maximum: bin 41 (61) sits on the flank of bin 40.
+  cfg.k = 10;
+  cfg.peaks_only = true;
+  const auto peaks = extract_k_strongest(s, cfg);
+  for (const auto& p : peaks) EXPECT_GT(std::abs(p.p.x() - 20.5), 1e-9);
+}
+
+TEST(TiltFilter, DisplacementOfAKnownPointUnderAKnownTilt) {
+  // A 3 deg pitch about y lifts a point 50 m ahead by 50 sin(3 deg) = 2.62 m; a point on the
+  // rotation axis does not move.
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(deg2rad(3), Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_NEAR(vertical_displacement_m({50, 0, 0}, R), 50 * std::sin(deg2rad(3)), 1e-12);
+  EXPECT_NEAR(vertical_displacement_m({0, 50, 0}, R), 0.0, 1e-12);
+  // Yaw does not change heights.
+  const Eigen::Matrix3d Rz = rot_z(1.0) * R;
+  EXPECT_NEAR(vertical_displacement_m({50, 0, 0}, Rz), vertical_displacement_m({50, 0, 0}, R), 1e-12);
+  // Cauchy weight and the hard threshold: with gamma 3.5 and tau 0.8 the cut is at 1.75 m.
+  EXPECT_NEAR(cauchy_weight(1.75, 3.5), 0.8, 1e-12);
+  TiltFilterConfig cfg;
+  std::vector<RadarPoint> pts = {{{20, 0, 0}, 0, 1}, {{40, 0, 0}, 0, 1}, {{0, 90, 0}, 0, 1}};
+  const auto out = apply_tilt_filter(pts, R, cfg);
+  ASSERT_EQ(out.points.size(), 2u);  // 40 m ahead rises 2.09 m > 1.75 m: dropped
+  EXPECT_NEAR(out.weights[0], cauchy_weight(20 * std::sin(deg2rad(3)), 3.5), 1e-12);
+  EXPECT_EQ(out.points[1].p.y(), 90);
+}
+
+TEST(Icp2D, RecoversAKnownTransformDespiteOutliers) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-40, 40);
+  std::normal_distribution<double> N(0, 0.03);
+  std::vector<Eigen::Vector2d> target;
+  // Structured scene: walls and posts.
+  for (double t = -30; t <= 30; t += 0.1) {
+    target.emplace_back(t, 25);
+    target.emplace_back(-28, t);
+    target.emplace_back(t * 0.7 + 5, -20 + 0.3 * t);
+  }
+  for (int i = 0; i < 30; ++i) target.emplace_back(U(rng) * 0.5, U(rng) * 0.5);  // posts
+  Eigen::Isometry2d T_true = Eigen::Isometry2d::Identity();
+  T_true.linear() = Eigen::Rotation2Dd(deg2rad(2.5)).toRotationMatrix();
+  T_true.translation() << 0.6, -0.35;
+  std::vector<Eigen::Vector2d> source;
+  for (const auto& p : target) source.push_back(T_true.inverse() * p + Eigen::Vector2d(N(rng), N(rng)));
+  PointIndex2D index(target);
+  IcpConfig cfg;
+  for (int i = 0; i < 40; ++i) source.emplace_back(U(rng), U(rng));  // outliers
+  std::vector<double> w(source.size(), 1.0);
+  cfg.prior_weight = 0.0;  // the default knn (4) and Cauchy kernel, no pull towards the guess
+  const auto r = register_icp_2d(source, w, index, Eigen::Isometry2d::Identity(), cfg);
+  ASSERT_TRUE(r.success) << r.failure;
+  EXPECT_NEAR(r.T_target_source.translation().x(), 0.6, 0.02);
+  EXPECT_NEAR(r.T_target_source.translation().y(), -0.35, 0.02);
+  EXPECT_NEAR(rad2deg(std::atan2(r.T_target_source.linear()(1, 0), r.T_target_source.linear()(0, 0))), 2.5, 0.05);
+  // A correction beyond the divergence bound is reported as a failure, and the result is the
+  // prior, never a half-converged pose presented as success.
+  IcpConfig strict = cfg;
+  strict.max_correction_m = 0.2;
+  const auto f = register_icp_2d(source, w, index, Eigen::Isometry2d::Identity(), strict);
+  EXPECT_FALSE(f.success);
+  EXPECT_NE(f.failure.find("diverged"), std::string::npos);
+  EXPECT_TRUE(f.T_target_source.isApprox(Eigen::Isometry2d::Identity()));
+  // No overlap at all: too few correspondences.
+  Eigen::Isometry2d far = Eigen::Isometry2d::Identity();
+  far.translation() << 500, 500;
+  const auto g = register_icp_2d(source, w, index, far, cfg);
+  EXPECT_FALSE(g.success);
+  EXPECT_NE(g.failure.find("too few correspondences"), std::string::npos);
+}
+
+TEST(SubmapStore, TiltProximityPicksTheLevelSubmapAndRejectsTheTiltedOne) {
+  SubmapConfig cfg;
+  SubmapStore store(cfg, 1.0);
+  const std::vector<Eigen::Vector3d> pts = {{10, 0, 0}, {0, 10, 0}};
+  Eigen::Isometry3d level = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d tilted = Eigen::Isometry3d::Identity();
+  tilted.translation() << 2, 0, 0;  // closer to the query below
+  tilted.linear() = Eigen::AngleAxisd(deg2rad(6), Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const int a = store.insert(nullptr, level, pts);
+  const int b = store.insert(nullptr, tilted, pts);
+  EXPECT_NE(a, b);
+  Eigen::Isometry3d query = Eigen::Isometry3d::Identity();
+  query.translation() << 3, 0, 0;
+  query.linear() = Eigen::AngleAxisd(deg2rad(1), Eigen::Vector3d::UnitX()).toRotationMatrix();
+  Submap* s = store.lookup(query);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->id, a);  // the tilted one is nearer but 6 deg off
+  EXPECT_EQ(store.lookup(query, /*check_tilt=*/false)->id, b);
+  // Beyond r_submap nothing matches.
+  query.translation() << 50, 0, 0;
+  EXPECT_EQ(store.lookup(query), nullptr);
+  // Memory bound: never more than max_submaps.
+  SubmapConfig small;
+  small.max_submaps = 3;
+  SubmapStore bounded(small, 1.0);
+  for (int i = 0; i < 10; ++i) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() << 30.0 * i, 0, 0;
+    bounded.insert(nullptr, T, pts);
+  }
+  EXPECT_EQ(bounded.size(), 3u);
+}
+
+TEST(Deskew, UndoesAKnownRotationDuringASweep) {
+  // The sensor yaws at 0.8 rad/s; a wall point fixed in the world is observed at 4 azimuth
+  // times. After deskew all observations coincide in the frame of the earliest azimuth.
+  const double rate = 0.8;
+  auto R_world_radar = [&](std::int64_t t_us) { return rot_z(rate * t_us * 1e-6); };
+  const Eigen::Vector3d p_world(20, 5, 0);
+  std::vector<RadarPoint> pts;
+  for (std::int64_t t : {1000LL, 60000LL, 130000LL, 249000LL})
+    pts.push_back({R_world_radar(t).transpose() * p_world, t, 1});
+  std::int64_t t0 = 0;
+  const auto out = deskew_points(pts, R_world_radar, Eigen::Vector3d::Zero(), DeskewConfig{}, &t0);
+  EXPECT_EQ(t0, 1000);
+  const Eigen::Vector3d expect = R_world_radar(1000).transpose() * p_world;
+  for (const auto& p : out) EXPECT_LT((p.p - expect).norm(), 1e-9);
+  // Translation option: a sensor moving at 2 m/s along x.
+  auto R_id = [](std::int64_t) { return Eigen::Matrix3d::Identity().eval(); };
+  std::vector<RadarPoint> moving;
+  for (std::int64_t t : {0LL, 125000LL, 250000LL})
+    moving.push_back({p_world - Eigen::Vector3d(2.0 * t * 1e-6, 0, 0), t, 1});
+  DeskewConfig both;
+  both.translation = true;
+  for (const auto& p : deskew_points(moving, R_id, Eigen::Vector3d(2, 0, 0), both)) EXPECT_LT((p.p - p_world).norm(), 1e-9);
+}
