@@ -19,15 +19,15 @@ struct QuarryConfig {
   bool enabled = false;
   double start_s_m = 0;          ///< arclength where the quarry section starts on the path
   double approach_m = 20;        ///< flat lead-in at the top
-  double downhill_slope_deg = 28;
+  double downhill_slope_deg = 26;
   double downhill_length_m = 17;
   double floor_length_m = 30;
-  double ditch_depth_m = 0.45;   ///< creek ditch with near-vertical banks
+  double ditch_depth_m = 0.32;   ///< creek ditch with near-vertical banks
   double ditch_width_m = 1.6;
   double uphill_slope_deg = 5;
   double uphill_length_m = 95;
   double cross_slope_deg = 9;    ///< lateral slope on the uphill (roll and lateral slip)
-  double bump_amplitude_m = 0.16;  ///< rough floor and uphill: fast roll changes
+  double bump_amplitude_m = 0.2;  ///< rough floor and uphill: fast roll changes
   double wall_offset_m = 13;     ///< quarry walls rise beyond this lateral distance
   double rocks_per_100m = 60;
 };

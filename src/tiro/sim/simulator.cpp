@@ -57,7 +57,7 @@ std::string Simulator::name() const {
 }
 
 PolarScan Simulator::scan(std::size_t i) const {
-  return radar_->render(gt_, T_base_radar_, double(i) * scan_period_s_ + 0.01, cfg_.start_time_us, i);
+  return radar_->render(gt_, T_base_radar_, scan_start_s(i), cfg_.start_time_us, i);
 }
 
 Eigen::Isometry3d Simulator::truth_at_us(std::int64_t t_us) const {

@@ -40,6 +40,8 @@ class Simulator : public io::SequenceSource {
   const GroundTruth& truth() const { return gt_; }
   const World& world() const { return world_; }
   const Path& path() const { return path_; }
+  /// Simulation time (s) of scan i's first azimuth.
+  double scan_start_s(std::size_t i) const { return double(i) * scan_period_s_ + kScanPhase_s; }
   /// Ground-truth base_link pose at a unix time in microseconds.
   Eigen::Isometry3d truth_at_us(std::int64_t t_us) const;
   /// Writes a FoMo session folder (navtech/, vectornav.csv, gt.txt, calib/transforms.json) and
@@ -57,6 +59,7 @@ class Simulator : public io::SequenceSource {
   std::unique_ptr<RadarRenderer> radar_;
   std::size_t num_scans_ = 0;
   double scan_period_s_ = 0.25;
+  static constexpr double kScanPhase_s = 0.01;  ///< radar and IMU clocks are not aligned
 };
 
 }  // namespace tiro::sim
