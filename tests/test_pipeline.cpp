@@ -1,0 +1,114 @@
+// End to end: simulated quarry through the whole pipeline, determinism, configuration errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_helpers.hpp"
+#include "tiro/io/error.hpp"
+#include "tiro/io/odometry_config.hpp"
+#include "tiro/io/trajectory_io.hpp"
+
+using namespace tiro;
+namespace fs = std::filesystem;
+
+namespace {
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+}  // namespace
+
+TEST(EndToEnd, ShortQuarrySequenceStaysWithinAnRteBound) {
+  // First 110 s of the quarry scenario: static start, approach, 26 deg downhill, the ditch and
+  // the start of the climb with lateral slip. Streamed from the simulator (no disk).
+  const auto dir = test::temp_dir("e2e_quarry");
+  const auto r = test::run_tiro("run --sim quarry --season winter --seed 11 --duration 110 --quiet --out " +
+                                dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json(dir / "summary.json");
+  std::printf("%s", r.output.c_str());
+  for (const char* k : {"scans", "registration_failures", "median_ms_per_scan", "p99_ms_per_scan", "decode_ms_median",
+                        "peak_rss_mb", "rte100_pct", "ape_rmse_m"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  const int scans = j["scans"].get<int>();
+  EXPECT_GT(scans, 430);
+  // ~130 m of path holds no 100 m FoMo segment after the first 100 m, so the bound is on the
+  // KITTI-style overlapping segments (100 m) in the horizontal plane, and on the APE.
+  EXPECT_LT(j["eval_2d"]["kitti_t_err_pct"].get<double>(), 10.0);
+  EXPECT_LT(j["ape_rmse_2d_m"].get<double>(), 8.0);
+  EXPECT_LT(j["registration_failures"].get<int>(), scans / 10);
+  for (const char* f : {"trajectory.tum", "trajectory.kitti", "diagnostics.csv", "config.yaml"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  EXPECT_EQ(io::read_trajectory((dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum).size(), std::size_t(scans));
+}
+
+TEST(EndToEnd, SameInputGivesTheSameTrajectory) {
+  const auto a = test::temp_dir("det_a"), b = test::temp_dir("det_b");
+  for (const auto& d : {a, b})
+    ASSERT_EQ(test::run_tiro("run --sim red --seed 4 --duration 40 --quiet --out " + d.string()).exit_code, 0);
+  std::ifstream fa(a / "trajectory.tum"), fb(b / "trajectory.tum");
+  const std::string sa((std::istreambuf_iterator<char>(fa)), {}), sb((std::istreambuf_iterator<char>(fb)), {});
+  EXPECT_FALSE(sa.empty());
+  EXPECT_EQ(sa, sb);
+}
+
+TEST(Config, UnknownKeysAndBadValuesAreRejectedByName) {
+  const auto dir = test::temp_dir("cfg");
+  const auto path = (dir / "c.yaml").string();
+  std::ofstream(path) << "features:\n  k: 12\n  tau_raww: 60\nregistration:\n  knn: 4\n";
+  OdometryConfig cfg;
+  try {
+    io::load_odometry_config(path, cfg);
+    FAIL() << "accepted an unknown key";
+  } catch (const io::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("features.tau_raww"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("c.yaml"), std::string::npos) << e.what();
+  }
+  std::ofstream(path) << "registration:\n  kernel: tukey\n";
+  EXPECT_THROW(io::load_odometry_config(path, cfg), io::ConfigError);
+  std::ofstream(path) << "features:\n  k: many\n";
+  EXPECT_THROW(io::load_odometry_config(path, cfg), io::ConfigError);
+  std::ofstream(path) << "tilt_filter:\n  tau_tilt: 1.5\n";
+  EXPECT_THROW(io::load_odometry_config(path, cfg), io::ConfigError);
+  // A valid file is applied, and the effective configuration round-trips.
+  std::ofstream(path) << "features:\n  k: 12\nsubmaps:\n  on_no_submap: reset_velocity\n";
+  OdometryConfig ok;
+  io::load_odometry_config(path, ok);
+  EXPECT_EQ(ok.features.k, 12);
+  EXPECT_EQ(ok.on_no_submap, NoSubmapPolicy::kResetVelocity);
+  std::ofstream(path) << io::odometry_config_yaml(ok);
+  OdometryConfig again;
+  io::load_odometry_config(path, again);
+  EXPECT_EQ(io::odometry_config_yaml(again), io::odometry_config_yaml(ok));
+  // The CLI names the key and exits non-zero.
+  std::ofstream(path) << "registration:\n  voxel: 1.0\n";
+  const auto r = test::run_tiro("run --sim red --duration 12 --quiet --config " + path + " --out " + (dir / "o").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("registration.voxel"), std::string::npos) << r.output;
+}
+
+TEST(EndToEnd, BadScanMidwayKeepsTheTrajectorySoFar) {
+  const auto dir = test::temp_dir("midway");
+  const auto session = dir / "session";
+  ASSERT_EQ(test::run_tiro("sim --scenario red --duration 14 --quiet --out " + session.string()).exit_code, 0);
+  // Truncate the 50th scan.
+  std::vector<fs::path> scans;
+  for (const auto& e : fs::directory_iterator(session / "navtech")) scans.push_back(e.path());
+  std::sort(scans.begin(), scans.end());
+  ASSERT_GT(scans.size(), 50u);
+  fs::resize_file(scans[50], fs::file_size(scans[50]) / 3);
+  const auto r = test::run_tiro("run " + session.string() + " --quiet --out " + (dir / "run").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find(scans[50].filename().string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("truncated PNG"), std::string::npos) << r.output;
+  EXPECT_EQ(io::read_trajectory((dir / "run" / "trajectory.tum").string(), io::TrajectoryFormat::kTum).size(), 50u);
+  const auto j = read_json(dir / "run" / "summary.json");
+  EXPECT_TRUE(j.contains("error"));
+  // A missing IMU file is named.
+  fs::remove(session / "vectornav.csv");
+  const auto m = test::run_tiro("run " + session.string() + " --quiet --out " + (dir / "run2").string());
+  EXPECT_NE(m.exit_code, 0);
+  EXPECT_NE(m.output.find("vectornav.csv"), std::string::npos) << m.output;
+}
