@@ -144,6 +144,7 @@ def main():
     elif cmd == "run":
         cmd_run(sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None)
     elif cmd == "bench":
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
         import bench_figures
         bench_figures.main(sys.argv[2])
     else:

@@ -1,12 +1,175 @@
+// `tiro bench`: methods x simulated sequences, run in parallel, resumable, scored in process,
+// then results.csv and a Markdown report with matplotlib figures.
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
 #include "commands.hpp"
+#include "figures.hpp"
+#include "pipeline.hpp"
+#include "tiro/core/geometry.hpp"
+#include "tiro/sim/sim_config.hpp"
 
 namespace tiro::cli {
+namespace {
+
+struct Sequence {
+  std::string scenario, trajectory, season;
+  std::uint64_t seed;
+  double duration_s;
+  std::string name() const { return scenario + "_" + season + "_s" + std::to_string(seed); }
+};
+
+const char* kSeasons[4] = {"summer", "fall", "winter", "spring"};
+
+// The paper's protocol: 11 Red-like and 9 Orange-like runs over four seasons, distinct seeds.
+std::vector<Sequence> paper_protocol() {
+  std::vector<Sequence> s;
+  for (int i = 0; i < 11; ++i) s.push_back({"red", "red", kSeasons[i % 4], std::uint64_t(1 + i), 0});
+  for (int i = 0; i < 9; ++i) s.push_back({"orange", "orange", kSeasons[(i + 2) % 4], std::uint64_t(101 + i), 0});
+  return s;
+}
+
+// CI-sized: one red loop and one orange-like quarry section (downhill, ditch, slip).
+std::vector<Sequence> quick_protocol() {
+  return {{"red", "red", "summer", 1, 0}, {"quarry", "orange", "winter", 2, 0}};
+}
+
+double num(const nlohmann::json& j, const char* k) {
+  return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
+}
+
+void write_truth_csv(const sim::Simulator& s, const std::string& path) {
+  std::ofstream f(path);
+  f << "t_s,x,y,z,roll_deg,pitch_deg\n";
+  const auto& gt = s.truth();
+  const double t0 = double(s.config().start_time_us) * 1e-6;
+  for (std::size_t k = 0; k < gt.t_s.size(); k += std::size_t(gt.rate_hz / 10)) {
+    const Eigen::Vector3d rpy = roll_pitch_yaw(gt.orientation[k].toRotationMatrix());
+    f << std::fixed << t0 + gt.t_s[k] << "," << gt.position[k].x() << "," << gt.position[k].y() << ","
+      << gt.position[k].z() << "," << rad2deg(rpy.x()) << "," << rad2deg(rpy.y()) << "\n";
+  }
+}
+
+}  // namespace
 
 Runner add_bench_command(CLI::App& app) {
-  app.add_subcommand("bench", "Benchmark methods x sequences (see issue 5; not implemented yet)");
-  return [] {
-    std::fprintf(stderr, "tiro bench: not implemented yet\n");
-    return 1;
+  struct Args {
+    std::string out = "out/bench";
+    bool quick = false, no_report = false;
+    std::vector<std::string> methods;
+    int jobs = 0;
+  };
+  auto a = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("bench", "Benchmark methods x simulated sequences (the paper's protocol by default)");
+  cmd->add_option("--out", a->out, "output folder (re-running resumes: finished runs are kept)");
+  cmd->add_flag("--quick", a->quick, "CI-sized: one red and one orange-like (quarry) run per method");
+  cmd->add_option("--methods", a->methods, "methods to run (default: all implemented)")
+      ->delimiter(',')
+      ->check(CLI::IsMember(all_method_names()));
+  cmd->add_option("--jobs", a->jobs, "parallel runs (default: number of cores)");
+  cmd->add_flag("--no-report", a->no_report, "skip the figures and report");
+  return [a]() {
+    namespace fs = std::filesystem;
+    std::vector<std::string> methods = a->methods;
+    if (methods.empty()) {
+      for (const auto& m : all_method_names())
+        if (m != "orora") methods.push_back(m);
+    }
+    const auto seqs = a->quick ? quick_protocol() : paper_protocol();
+    struct Job {
+      Sequence seq;
+      std::string method;
+    };
+    std::vector<Job> jobs;
+    for (const auto& s : seqs)
+      for (const auto& m : methods) jobs.push_back({s, m});
+    fs::create_directories(a->out);
+    std::mutex print_mutex;
+    std::atomic<int> done{0}, skipped{0};
+    const int threads = a->jobs > 0 ? a->jobs : int(std::thread::hardware_concurrency());
+    std::printf("tiro bench: %zu sequences x %zu methods = %zu runs on %d threads -> %s\n", seqs.size(),
+                methods.size(), jobs.size(), threads, a->out.c_str());
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t(0), jobs.size(), std::size_t(1), [&](std::size_t i) {
+        const Job& job = jobs[i];
+        const fs::path dir = fs::path(a->out) / "runs" / job.seq.name() / job.method;
+        if (fs::exists(dir / "summary.json")) {
+          ++skipped;
+          ++done;
+          return;
+        }
+        auto cfg = sim::make_simulator_config(job.seq.scenario, job.seq.season, job.seq.seed);
+        if (job.seq.duration_s > 0) cfg.max_duration_s = job.seq.duration_s;
+        sim::Simulator simulator(cfg);
+        const fs::path seq_dir = fs::path(a->out) / "runs" / job.seq.name();
+        fs::create_directories(seq_dir);
+        if (!fs::exists(seq_dir / "truth.csv")) write_truth_csv(simulator, (seq_dir / "truth.csv").string());
+        RunOptions opt;
+        opt.method = job.method;
+        opt.progress = false;
+        opt.print_config = false;
+        const fs::path tmp = dir.string() + ".partial";
+        fs::remove_all(tmp);
+        RunSummary s;
+        try {
+          s = run_pipeline(simulator, opt, tmp.string());
+        } catch (const std::exception& e) {
+          s.error = e.what();
+          fs::create_directories(tmp);
+          std::ofstream(tmp / "summary.json") << nlohmann::json{{"method", job.method}, {"error", s.error}}.dump(2);
+        }
+        fs::remove_all(dir);
+        fs::rename(tmp, dir);  // a run counts as finished only once complete
+        std::lock_guard<std::mutex> lock(print_mutex);
+        std::printf("[%3d/%zu] %-22s %-20s RTE %6.2f %%  %s\n", ++done, jobs.size(), job.seq.name().c_str(),
+                    job.method.c_str(), s.eval3d ? s.eval3d->rte100_pct : NAN, s.error.c_str());
+        std::fflush(stdout);
+      });
+    });
+    // Collect.
+    std::ofstream csv(fs::path(a->out) / "results.csv");
+    csv << "method,sequence,trajectory,season,seed,rte100_pct,rte100_2d_pct,kitti_t_err_pct,kitti_r_err_deg_per_100m,"
+           "ape_rmse_m,ape_rmse_2d_m,final_error_m,path_length_m,failed,median_ms_per_scan,scans,registration_failures\n";
+    int failed_runs = 0, missing = 0;
+    for (const auto& job : jobs) {
+      const fs::path dir = fs::path(a->out) / "runs" / job.seq.name() / job.method;
+      nlohmann::json j;
+      try {
+        std::ifstream in(dir / "summary.json");
+        j = nlohmann::json::parse(in);
+      } catch (...) {
+        ++missing;
+        continue;
+      }
+      const double len = j.contains("eval_3d") ? num(j["eval_3d"], "ref_path_length_m") : NAN;
+      const double fin = num(j, "final_error_m");
+      // Failed: aborted, no score, or ending farther off than 10 % of the distance travelled.
+      const bool failed = j.contains("error") || !std::isfinite(fin) || fin > 0.1 * len;
+      failed_runs += failed;
+      char line[1024];
+      std::snprintf(line, sizeof line, "%s,%s,%s,%s,%llu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.1f,%d,%.3f,%d,%d\n",
+                    job.method.c_str(), job.seq.name().c_str(), job.seq.trajectory.c_str(), job.seq.season.c_str(),
+                    (unsigned long long)job.seq.seed, num(j, "rte100_pct"), num(j, "rte100_2d_pct"),
+                    num(j, "kitti_t_err_pct"), num(j, "kitti_r_err_deg_per_100m"), num(j, "ape_rmse_m"),
+                    num(j, "ape_rmse_2d_m"), fin, len, failed ? 1 : 0, num(j, "median_ms_per_scan"),
+                    j.value("scans", 0), j.value("registration_failures", 0));
+      csv << line;
+    }
+    csv.close();
+    std::printf("tiro bench: %zu runs (%d resumed), %d failed/diverged, %d missing -> %s/results.csv\n", jobs.size(),
+                skipped.load(), failed_runs, missing, a->out.c_str());
+    if (!a->no_report && !run_figure_script({"bench", a->out})) return 1;
+    return missing == 0 ? 0 : 1;
   };
 }
 

@@ -34,12 +34,33 @@ double peak_rss_mb() {
 
 }  // namespace
 
-OdometryConfig build_config(const RunOptions& opt, const io::SequenceSource& src) {
+std::vector<std::string> all_method_names() {
+  auto names = io::odometry_method_names();
+  names.push_back("cfear");
+  names.push_back("orora");
+  return names;
+}
+
+std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::SequenceSource& src,
+                                            std::string* config_yaml) {
+  if (opt.method == "orora")
+    throw io::ConfigError(
+        "method 'orora' (ORB features + max-clique + GNC) is not implemented yet; see issue 5 and the benchmark report");
+  if (opt.method == "cfear") {
+    CfearConfig cfg;
+    if (!opt.config_path.empty()) io::load_cfear_config(opt.config_path, cfg);
+    OdometryConfig tmp;
+    io::set_extrinsics(tmp, src.calibration());
+    cfg.T_base_radar = tmp.T_base_radar;
+    *config_yaml = "# method: cfear\n" + io::cfear_config_yaml(cfg) + "\n";
+    return std::make_unique<CfearOdometry>(cfg);
+  }
   OdometryConfig cfg = io::odometry_preset(opt.method);
   if (!opt.config_path.empty()) io::load_odometry_config(opt.config_path, cfg);
   io::validate(cfg);
   io::set_extrinsics(cfg, src.calibration());
-  return cfg;
+  *config_yaml = "# method: " + opt.method + "\n" + io::odometry_config_yaml(cfg) + "\n";
+  return std::make_unique<Odometry>(cfg);
 }
 
 eval::EvalResult evaluate_run(const Trajectory& gt, const Trajectory& est, bool planar) {
@@ -52,15 +73,15 @@ eval::EvalResult evaluate_run(const Trajectory& gt, const Trajectory& est, bool 
 RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt, const std::string& out_dir) {
   namespace fs = std::filesystem;
   fs::create_directories(out_dir);
-  const OdometryConfig cfg = build_config(opt, src);
-  const std::string cfg_yaml = "# method: " + opt.method + "\n" + io::odometry_config_yaml(cfg) + "\n";
+  std::string cfg_yaml;
+  const auto method = make_method(opt, src, &cfg_yaml);
   std::ofstream(fs::path(out_dir) / "config.yaml") << cfg_yaml;
   if (opt.print_config) std::fprintf(stderr, "effective configuration (%s):\n%s", opt.method.c_str(), cfg_yaml.c_str());
 
   RunSummary sum;
   sum.method = opt.method;
   sum.sequence = src.name();
-  Odometry odom(cfg);
+  OdometryMethod& odom = *method;
   io::TrajectoryWriter tum((fs::path(out_dir) / "trajectory.tum").string(), io::TrajectoryFormat::kTum);
   io::TrajectoryWriter kitti((fs::path(out_dir) / "trajectory.kitti").string(), io::TrajectoryFormat::kKitti);
   std::FILE* diag = std::fopen((fs::path(out_dir) / "diagnostics.csv").c_str(), "w");

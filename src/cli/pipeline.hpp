@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include <memory>
+
 #include "tiro/core/odometry.hpp"
 #include "tiro/eval/metrics.hpp"
 #include "tiro/io/fomo_source.hpp"
@@ -28,8 +30,13 @@ struct RunOptions {
   bool print_config = true;
 };
 
-/// Builds the config (preset + YAML + extrinsics from the source's calibration).
-OdometryConfig build_config(const RunOptions& opt, const io::SequenceSource& src);
+/// All method names: tiro, its ablations, gyro-prior, cfear (and orora, not implemented).
+std::vector<std::string> all_method_names();
+
+/// Builds the method (preset + YAML + extrinsics from the source's calibration) and writes
+/// its effective configuration to *config_yaml. Throws ConfigError for unknown methods/keys.
+std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::SequenceSource& src,
+                                            std::string* config_yaml);
 
 /// Never throws for bad data inside the sequence: the error is recorded in the summary (and the
 /// trajectory so far is on disk). Throws for a config problem before the run starts.

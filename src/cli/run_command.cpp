@@ -26,8 +26,8 @@ Runner add_run_command(CLI::App& app) {
   cmd->add_option("--duration", a->duration, "simulate only the first N seconds (0 = all)");
   cmd->add_option("--config", a->config, "odometry YAML on top of the method's defaults");
   std::string methods;
-  for (const auto& m : io::odometry_method_names()) methods += (methods.empty() ? "" : " | ") + m;
-  cmd->add_option("--method", a->method, "method: " + methods)->check(CLI::IsMember(io::odometry_method_names()));
+  for (const auto& m : all_method_names()) methods += (methods.empty() ? "" : " | ") + m;
+  cmd->add_option("--method", a->method, "method: " + methods)->check(CLI::IsMember(all_method_names()));
   cmd->add_option("--out", a->out, "output folder")->required();
   cmd->add_flag("--quiet", a->quiet, "no progress bar, no config echo");
   return [a]() {

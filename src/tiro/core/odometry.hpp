@@ -11,6 +11,7 @@
 #include "tiro/core/deskew.hpp"
 #include "tiro/core/imu_orientation.hpp"
 #include "tiro/core/kstrongest.hpp"
+#include "tiro/core/odometry_method.hpp"
 #include "tiro/core/submap_store.hpp"
 #include "tiro/core/tilt_filter.hpp"
 
@@ -86,14 +87,14 @@ struct ScanResult {
   ScanDiagnostics diag;
 };
 
-class Odometry {
+class Odometry : public OdometryMethod {
  public:
   explicit Odometry(OdometryConfig cfg);
-  void add_imu(const ImuSample& sample);
-  ScanResult add_scan(const PolarScan& scan);
+  void add_imu(const ImuSample& sample) override;
+  ScanResult add_scan(const PolarScan& scan) override;
   const OdometryConfig& config() const { return cfg_; }
   /// Non-fatal conditions (e.g. a static window that moved). The library never prints.
-  const std::vector<std::string>& warnings() const { return warnings_; }
+  const std::vector<std::string>& warnings() const override { return warnings_; }
   bool imu_ready() const { return imu_ready_; }
   Eigen::Vector3d gyro_bias() const { return bias_; }
 

@@ -44,6 +44,14 @@ std::string odometry_config_yaml(const OdometryConfig& cfg) {
   return dump_yaml_config(cfg, [](OdometryConfig& c, YamlDumper& v) { visit_odometry_config(c, v); });
 }
 
+void load_cfear_config(const std::string& path, CfearConfig& cfg) {
+  load_yaml_config(path, cfg, [](CfearConfig& c, YamlLoader& v) { visit_cfear_config(c, v); });
+}
+
+std::string cfear_config_yaml(const CfearConfig& cfg) {
+  return dump_yaml_config(cfg, [](CfearConfig& c, YamlDumper& v) { visit_cfear_config(c, v); });
+}
+
 void validate(const OdometryConfig& c) {
   auto req = [](bool ok, const std::string& what) {
     if (!ok) throw ConfigError("invalid configuration: " + what);

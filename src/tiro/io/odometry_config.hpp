@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "tiro/core/cfear.hpp"
 #include "tiro/core/odometry.hpp"
 #include "tiro/io/frame_tree.hpp"
 #include "tiro/io/yaml_visit.hpp"
@@ -64,6 +65,28 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("max_correction_deg", c.icp.max_correction_deg);
   });
 }
+
+template <typename V>
+void visit_cfear_config(CfearConfig& c, V& v) {
+  v.section("cfear", [&](auto& s) {
+    s.field("k", c.features.k);
+    s.field("z_min", c.features.tau_raw);
+    s.field("r_min_m", c.features.r_min_m);
+    s.field("r_max_m", c.features.r_max_m);
+    s.field("resolution_m", c.resolution_m);
+    s.field("min_points", c.min_points);
+    s.field("keyframes", c.keyframes);
+    s.field("keyframe_distance_m", c.keyframe_distance_m);
+    s.field("keyframe_rotation_deg", c.keyframe_rotation_deg);
+    s.field_enum("kernel", c.kernel,
+                 EnumNames<RobustKernel>{{"none", RobustKernel::kNone}, {"huber", RobustKernel::kHuber},
+                                         {"cauchy", RobustKernel::kCauchy}});
+    s.field("kernel_scale_m", c.kernel_scale_m);
+    s.field("max_iterations", c.max_iterations);
+  });
+}
+void load_cfear_config(const std::string& path, CfearConfig& cfg);
+std::string cfear_config_yaml(const CfearConfig& cfg);
 
 /// Methods of `tiro run --method`: the paper's method, its ablations and the RT&R-style prior.
 std::vector<std::string> odometry_method_names();

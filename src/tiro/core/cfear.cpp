@@ -1,0 +1,184 @@
+#include "tiro/core/cfear.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
+#include "tiro/core/geometry.hpp"
+
+namespace tiro {
+namespace {
+
+Eigen::Isometry2d se2(double x, double y, double th) {
+  Eigen::Isometry2d T = Eigen::Isometry2d::Identity();
+  T.linear() = Eigen::Rotation2Dd(th).toRotationMatrix();
+  T.translation() << x, y;
+  return T;
+}
+double angle_of(const Eigen::Isometry2d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+
+double robust(RobustKernel k, double r, double c) {
+  const double a = std::abs(r);
+  switch (k) {
+    case RobustKernel::kNone: return 1.0;
+    case RobustKernel::kHuber: return a <= c ? 1.0 : c / a;
+    case RobustKernel::kCauchy: return 1.0 / (1.0 + (a / c) * (a / c));
+  }
+  return 1.0;
+}
+
+}  // namespace
+
+std::vector<CfearOdometry::Surface> CfearOdometry::surfaces(const std::vector<Eigen::Vector2d>& pts,
+                                                            const CfearConfig& cfg) {
+  std::vector<Surface> out;
+  if (pts.empty()) return out;
+  PointIndex2D index(pts);
+  // One surface per occupied grid cell, fitted to the points within r of the cell's mean.
+  std::unordered_map<std::int64_t, std::pair<Eigen::Vector2d, int>> cells;
+  std::vector<std::int64_t> order;
+  for (const auto& p : pts) {
+    const std::int64_t key = (std::int64_t(std::floor(p.x() / cfg.resolution_m)) << 32) ^
+                             (std::int64_t(std::floor(p.y() / cfg.resolution_m)) & 0xFFFFFFFF);
+    auto [it, fresh] = cells.try_emplace(key, Eigen::Vector2d::Zero(), 0);
+    if (fresh) order.push_back(key);
+    it->second.first += p;
+    ++it->second.second;
+  }
+  std::vector<std::size_t> idx(64);
+  std::vector<double> d2(64);
+  for (auto key : order) {
+    const auto& [sum, n] = cells.at(key);
+    const Eigen::Vector2d centre = sum / n;
+    const std::size_t found = index.knn(centre, idx.size(), idx.data(), d2.data());
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    int cnt = 0;
+    for (std::size_t j = 0; j < found; ++j)
+      if (d2[j] <= cfg.resolution_m * cfg.resolution_m) m += pts[idx[j]], ++cnt;
+    if (cnt < cfg.min_points) continue;
+    m /= cnt;
+    Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
+    for (std::size_t j = 0; j < found; ++j)
+      if (d2[j] <= cfg.resolution_m * cfg.resolution_m) C += (pts[idx[j]] - m) * (pts[idx[j]] - m).transpose();
+    C /= cnt;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
+    const double lmin = std::max(1e-9, es.eigenvalues()(0)), lmax = es.eigenvalues()(1);
+    if (lmax / lmin > cfg.max_condition) continue;
+    out.push_back({m, es.eigenvectors().col(0).normalized()});
+  }
+  return out;
+}
+
+ScanResult CfearOdometry::add_scan(const PolarScan& scan) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_start = Clock::now();
+  ScanResult out;
+  auto& d = out.diag;
+  const auto features = extract_k_strongest(scan, cfg_.features);
+  d.features = int(features.size());
+  const std::int64_t t0 = scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.front();
+  const double dt = have_pose_ ? double(t0 - t_prev_us_) * 1e-6 : 0.0;
+  // 2-D constant-velocity deskew to the first azimuth.
+  std::vector<Eigen::Vector2d> pts;
+  pts.reserve(features.size());
+  for (const auto& f : features) {
+    const double tau = double(f.t_us - t0) * 1e-6;
+    pts.push_back(se2(velocity_.x() * tau, velocity_.y() * tau, velocity_.z() * tau) * f.p.head<2>());
+  }
+  const auto surf = surfaces(pts, cfg_);
+  d.source_voxels = int(surf.size());
+  const Eigen::Isometry2d pred = pose_ * se2(velocity_.x() * dt, velocity_.y() * dt, velocity_.z() * dt);
+  Eigen::Isometry2d est = pred;
+  if (keyframes_.empty()) {
+    d.status = ScanStatus::kNoSubmap;
+  } else {
+    std::vector<Surface> target;
+    for (const auto& k : keyframes_) target.insert(target.end(), k.world_surfaces.begin(), k.world_surfaces.end());
+    std::vector<Eigen::Vector2d> tmeans;
+    for (const auto& s : target) tmeans.push_back(s.mean);
+    PointIndex2D index(tmeans);
+    d.submap_points = int(target.size());
+    const double cos_max = std::cos(deg2rad(cfg_.max_normal_angle_deg));
+    Eigen::Vector3d x(pred.translation().x(), pred.translation().y(), angle_of(pred));
+    int pairs = 0;
+    std::size_t nn[4];
+    double nd2[4];
+    for (int it = 0; it < cfg_.max_iterations; ++it) {
+      d.icp_iterations = it + 1;
+      const Eigen::Isometry2d T = se2(x(0), x(1), x(2));
+      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d g = Eigen::Vector3d::Zero();
+      pairs = 0;
+      double cost = 0;
+      for (const auto& s : surf) {
+        const Eigen::Vector2d p = T * s.mean;
+        const Eigen::Vector2d ns = T.linear() * s.normal;
+        const std::size_t n = index.knn(p, 1, nn, nd2);
+        for (std::size_t j = 0; j < n; ++j) {
+          if (nd2[j] > cfg_.resolution_m * cfg_.resolution_m) continue;
+          const Surface& q = target[nn[j]];
+          if (std::abs(ns.dot(q.normal)) < cos_max) continue;
+          // Point-to-line residual and its Jacobian in (x, y, theta).
+          const double r = q.normal.dot(p - q.mean);
+          const Eigen::Vector2d dp_dth(-std::sin(x(2)) * s.mean.x() - std::cos(x(2)) * s.mean.y(),
+                                       std::cos(x(2)) * s.mean.x() - std::sin(x(2)) * s.mean.y());
+          const Eigen::Vector3d J(q.normal.x(), q.normal.y(), q.normal.dot(dp_dth));
+          const double w = robust(cfg_.kernel, r, cfg_.kernel_scale_m);
+          H += w * J * J.transpose();
+          g += w * J * r;
+          cost += w * r * r;
+          ++pairs;
+        }
+      }
+      d.icp_correspondences = pairs;
+      if (pairs < 10) break;
+      Eigen::Vector3d step = -(H + 1e-6 * Eigen::Matrix3d::Identity()).ldlt().solve(g);
+      // Trust region: associations change with the pose, so keep each step small.
+      const double scale = std::max({1.0, step.head<2>().norm() / 0.5, std::abs(step(2)) / deg2rad(2.0)});
+      step /= scale;
+      x += step;
+      d.icp_rmse_m = std::sqrt(cost / pairs);
+      if (step.head<2>().norm() < 1e-3 && std::abs(step(2)) < 1e-4) break;
+    }
+    est = se2(x(0), x(1), x(2));
+    const Eigen::Isometry2d corr = pred.inverse() * est;
+    if (pairs < 10 || corr.translation().norm() > cfg_.max_correction_m ||
+        std::abs(angle_of(corr)) > deg2rad(cfg_.max_correction_deg)) {
+      d.status = ScanStatus::kRegistrationFailed;
+      d.failure = pairs < 10 ? "too few correspondences" : "diverged";
+      est = pred;
+    }
+  }
+  if (d.status == ScanStatus::kRegistrationFailed) {
+    velocity_.setZero();  // do not compound a rejected prediction
+  } else if (have_pose_ && dt > 0) {
+    const Eigen::Isometry2d rel = pose_.inverse() * est;
+    velocity_ = Eigen::Vector3d(rel.translation().x() / dt, rel.translation().y() / dt, angle_of(rel) / dt);
+  }
+  // Keyframe by distance or rotation from the last one.
+  const bool new_kf = keyframes_.empty() ||
+                      (keyframes_.back().pose.inverse() * est).translation().norm() > cfg_.keyframe_distance_m ||
+                      std::abs(angle_of(keyframes_.back().pose.inverse() * est)) > deg2rad(cfg_.keyframe_rotation_deg);
+  if (new_kf) {
+    Keyframe k{est, {}};
+    for (const auto& s : surf) k.world_surfaces.push_back({est * s.mean, est.linear() * s.normal});
+    keyframes_.push_back(std::move(k));
+    while (int(keyframes_.size()) > cfg_.keyframes) keyframes_.pop_front();
+  }
+  d.submaps = int(keyframes_.size());
+  pose_ = est;
+  t_prev_us_ = t0;
+  have_pose_ = true;
+  // Lift: the 2-D estimate lives in the plane of the first radar frame; the world is the
+  // body frame at the start, so T_world_base = T_base_radar * T_r0_r * T_radar_base.
+  Eigen::Isometry3d T_r0_r = Eigen::Isometry3d::Identity();
+  T_r0_r.linear() = rot_z(angle_of(est));
+  T_r0_r.translation() << est.translation(), 0.0;
+  const Eigen::Isometry3d T_w_base = cfg_.T_base_radar * T_r0_r * cfg_.T_base_radar.inverse();
+  out.pose = {t0 * 1e-6, T_w_base};
+  d.ms_total = std::chrono::duration<double, std::milli>(Clock::now() - t_start).count();
+  return out;
+}
+
+}  // namespace tiro
