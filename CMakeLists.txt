@@ -62,6 +62,9 @@ if(TIRO_BUILD_TESTS)
   add_dependencies(tiro_tests tiro)
   include(GoogleTest)
   gtest_discover_tests(tiro_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  add_test(NAME bench_quick COMMAND bash ${CMAKE_SOURCE_DIR}/tests/bench_quick_check.sh $<TARGET_FILE:tiro>
+                                    ${CMAKE_BINARY_DIR}/bench_quick)
+  set_tests_properties(bench_quick PROPERTIES TIMEOUT 2400)
 endif()
 
 if(TIRO_BUILD_BENCHMARKS)

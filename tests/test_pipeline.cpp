@@ -89,6 +89,12 @@ TEST(Config, UnknownKeysAndBadValuesAreRejectedByName) {
   EXPECT_NE(r.output.find("registration.voxel"), std::string::npos) << r.output;
 }
 
+TEST(Config, ShippedDefaultsFileMatchesTheBuiltInDefaults) {
+  OdometryConfig from_file;
+  io::load_odometry_config(std::string(TIRO_SOURCE_DIR) + "/config/tiro.yaml", from_file);
+  EXPECT_EQ(io::odometry_config_yaml(from_file), io::odometry_config_yaml(io::odometry_preset("tiro")));
+}
+
 TEST(EndToEnd, BadScanMidwayKeepsTheTrajectorySoFar) {
   const auto dir = test::temp_dir("midway");
   const auto session = dir / "session";

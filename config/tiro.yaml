@@ -1,0 +1,41 @@
+# tiro's defaults (method `tiro`), as `tiro run` prints them. Pass a file like this one with
+# --config; every key is optional and unknown keys are rejected. Units are in the key names.
+# Table I of the paper: k, r_min, r_max, tau_raw, d_voxel, theta_tilt, gamma, r_submap,
+# tau_tilt, k_nn. Meanings, ranges and reasons: src/tiro/core/*.hpp.
+imu:
+  orientation_source: madgwick     # madgwick | gyro_z (RT&R-style) | none (radar only)
+  static_window_s: 10              # gyro bias = mean gyro over this initial window
+  madgwick_beta: 0.01              # rad/s; not given by the paper (see ImuConfig)
+  max_static_gyro_std_rad_s: 0.02  # warn when the "static" window moved
+features:
+  k: 10                            # Table I
+  r_min_m: 5                       # Table I
+  r_max_m: 100                     # Table I
+  tau_raw: 60                      # Table I, strictly above
+  peaks_only: false                # k strongest bins (CFEAR), or local maxima only
+deskew:
+  rotation: true                   # 3-D rotation deskew with the slerped IMU attitude
+  translation: false               # the paper's future work (method tiro-trans-deskew)
+tilt_filter:
+  enabled: true
+  gamma_m: 3.5                     # Table I, Cauchy scale
+  tau_tilt: 0.8                    # Table I, hard weight threshold (|dd| <= 1.75 m)
+submaps:
+  r_submap_m: 20                   # Table I
+  theta_tilt_deg: 3                # Table I
+  tilt_proximity: true             # false = plain nearest submap (ablation)
+  max_submaps: 64                  # memory bound
+  on_no_submap: nearest_with_tilt_filter   # or reset_velocity (the paper's literal reading)
+registration:
+  voxel_m: 1                       # Table I, d_voxel
+  knn: 4                           # Table I, k_nn
+  max_correspondence_m: 2
+  kernel: cauchy                   # none | huber | cauchy
+  kernel_scale_m: 0.5
+  prior_weight: 0.05               # 0 = prior as initial guess only (the paper)
+  max_iterations: 40
+  converged_translation_m: 0.0001
+  converged_rotation_rad: 0.00001
+  min_correspondences: 25
+  max_correction_m: 1              # larger corrections from the prior = failed registration
+  max_correction_deg: 5
