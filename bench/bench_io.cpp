@@ -6,7 +6,8 @@
 #include "tiro/io/polar_png.hpp"
 
 namespace {
-const std::string kScan = std::string(TIRO_FIXTURES_DIR) + "/fomo/red_2025-10-14-11-41/navtech/1760456485551626.png";
+const std::string kScan =
+    std::string(TIRO_FIXTURES_DIR) + "/fomo/red_2025-10-14-11-41/navtech/1760456485551626.png";
 
 void BM_DecodeFomoScan(benchmark::State& st) {
   const auto bytes = tiro::io::read_file_bytes(kScan);
@@ -29,7 +30,8 @@ void BM_DecodeFomoScanLibpng(benchmark::State& st) {
 BENCHMARK(BM_DecodeFomoScanLibpng)->Unit(benchmark::kMillisecond);
 
 void BM_ReadPolarScan(benchmark::State& st) {
-  for (auto _ : st) benchmark::DoNotOptimize(tiro::io::read_polar_png(kScan, tiro::io::fomo_layout()));
+  for (auto _ : st)
+    benchmark::DoNotOptimize(tiro::io::read_polar_png(kScan, tiro::io::fomo_layout()));
 }
 BENCHMARK(BM_ReadPolarScan)->Unit(benchmark::kMillisecond);
 

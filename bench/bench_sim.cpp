@@ -14,7 +14,8 @@ void BM_RenderScan(benchmark::State& st, const char* scenario, const char* seaso
     benchmark::DoNotOptimize(sim.scan(i));
     i = 40 + (i + 7) % (sim.num_scans() - 40);
   }
-  st.counters["scans_per_s"] = benchmark::Counter(double(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["scans_per_s"] =
+      benchmark::Counter(double(st.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK_CAPTURE(BM_RenderScan, red_summer, "red", "summer")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RenderScan, quarry_winter, "quarry", "winter")->Unit(benchmark::kMillisecond);

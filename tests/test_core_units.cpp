@@ -73,7 +73,8 @@ TEST(StaticWindow, BiasIsTheMeanGyro) {
   std::mt19937 rng(3);
   std::normal_distribution<double> N(0, 1e-3);
   for (int i = 0; i < 4000; ++i)
-    s.push_back({i * 5000LL, Eigen::Vector3d(0.01 + N(rng), -0.02 + N(rng), 0.003 + N(rng)), {0, 0, 9.8}});
+    s.push_back(
+        {i * 5000LL, Eigen::Vector3d(0.01 + N(rng), -0.02 + N(rng), 0.003 + N(rng)), {0, 0, 9.8}});
   const auto e = estimate_static_window(s, 10.0);
   EXPECT_EQ(e.samples, 2001);  // t <= 10 s
   EXPECT_NEAR(e.gyro_bias_rad_s.x(), 0.01, 1e-4);
@@ -129,12 +130,14 @@ TEST(KStrongest, CraftedAzimuth) {
 TEST(TiltFilter, DisplacementOfAKnownPointUnderAKnownTilt) {
   // A 3 deg pitch about y lifts a point 50 m ahead by 50 sin(3 deg) = 2.62 m; a point on the
   // rotation axis does not move.
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(deg2rad(3), Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(deg2rad(3), Eigen::Vector3d::UnitY()).toRotationMatrix();
   EXPECT_NEAR(vertical_displacement_m({50, 0, 0}, R), 50 * std::sin(deg2rad(3)), 1e-12);
   EXPECT_NEAR(vertical_displacement_m({0, 50, 0}, R), 0.0, 1e-12);
   // Yaw does not change heights.
   const Eigen::Matrix3d Rz = rot_z(1.0) * R;
-  EXPECT_NEAR(vertical_displacement_m({50, 0, 0}, Rz), vertical_displacement_m({50, 0, 0}, R), 1e-12);
+  EXPECT_NEAR(vertical_displacement_m({50, 0, 0}, Rz), vertical_displacement_m({50, 0, 0}, R),
+              1e-12);
   // Cauchy weight and the hard threshold: with gamma 3.5 and tau 0.8 the cut is at 1.75 m.
   EXPECT_NEAR(cauchy_weight(1.75, 3.5), 0.8, 1e-12);
   TiltFilterConfig cfg;
@@ -161,7 +164,8 @@ TEST(Icp2D, RecoversAKnownTransformDespiteOutliers) {
   T_true.linear() = Eigen::Rotation2Dd(deg2rad(2.5)).toRotationMatrix();
   T_true.translation() << 0.6, -0.35;
   std::vector<Eigen::Vector2d> source;
-  for (const auto& p : target) source.push_back(T_true.inverse() * p + Eigen::Vector2d(N(rng), N(rng)));
+  for (const auto& p : target)
+    source.push_back(T_true.inverse() * p + Eigen::Vector2d(N(rng), N(rng)));
   PointIndex2D index(target);
   IcpConfig cfg;
   for (int i = 0; i < 40; ++i) source.emplace_back(U(rng), U(rng));  // outliers
@@ -171,7 +175,9 @@ TEST(Icp2D, RecoversAKnownTransformDespiteOutliers) {
   ASSERT_TRUE(r.success) << r.failure;
   EXPECT_NEAR(r.T_target_source.translation().x(), 0.6, 0.02);
   EXPECT_NEAR(r.T_target_source.translation().y(), -0.35, 0.02);
-  EXPECT_NEAR(rad2deg(std::atan2(r.T_target_source.linear()(1, 0), r.T_target_source.linear()(0, 0))), 2.5, 0.05);
+  EXPECT_NEAR(
+      rad2deg(std::atan2(r.T_target_source.linear()(1, 0), r.T_target_source.linear()(0, 0))), 2.5,
+      0.05);
   // A correction beyond the divergence bound is reported as a failure, and the result is the
   // prior, never a half-converged pose presented as success.
   IcpConfig strict = cfg;
@@ -242,5 +248,6 @@ TEST(Deskew, UndoesAKnownRotationDuringASweep) {
     moving.push_back({p_world - Eigen::Vector3d(2.0 * t * 1e-6, 0, 0), t, 1});
   DeskewConfig both;
   both.translation = true;
-  for (const auto& p : deskew_points(moving, R_id, Eigen::Vector3d(2, 0, 0), both)) EXPECT_LT((p.p - p_world).norm(), 1e-9);
+  for (const auto& p : deskew_points(moving, R_id, Eigen::Vector3d(2, 0, 0), both))
+    EXPECT_LT((p.p - p_world).norm(), 1e-9);
 }

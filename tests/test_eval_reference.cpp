@@ -30,12 +30,16 @@ TEST(KittiDevkit, Orb00MatchesOfficialNumbers) {
   EXPECT_EQ(r.kitti.segments, 3283);
   expect_rel(r.kitti.t_err_pct, 0.699734, 1e-4, "t_err");
   expect_rel(r.kitti.r_err_deg_per_100m, 0.253352, 3e-3, "r_err");
-  const double t_ref[] = {1.009080, 0.874378, 0.780862, 0.718873, 0.655320, 0.571993, 0.492590, 0.415861};
-  const double r_ref[] = {0.614279, 0.352647, 0.252834, 0.207223, 0.171179, 0.148582, 0.120451, 0.100014};
+  const double t_ref[] = {1.009080, 0.874378, 0.780862, 0.718873,
+                          0.655320, 0.571993, 0.492590, 0.415861};
+  const double r_ref[] = {0.614279, 0.352647, 0.252834, 0.207223,
+                          0.171179, 0.148582, 0.120451, 0.100014};
   ASSERT_EQ(r.kitti.per_length.size(), 8u);
   for (int i = 0; i < 8; ++i) {
-    expect_rel(r.kitti.per_length[i].t_err_pct, t_ref[i], 1e-4, "t_err @" + std::to_string(100 * (i + 1)));
-    expect_rel(r.kitti.per_length[i].r_err_deg_per_100m, r_ref[i], 3e-3, "r_err @" + std::to_string(100 * (i + 1)));
+    expect_rel(r.kitti.per_length[i].t_err_pct, t_ref[i], 1e-4,
+               "t_err @" + std::to_string(100 * (i + 1)));
+    expect_rel(r.kitti.per_length[i].r_err_deg_per_100m, r_ref[i], 3e-3,
+               "r_err @" + std::to_string(100 * (i + 1)));
   }
 }
 
@@ -97,17 +101,20 @@ TEST(FomoSdkReferenceDetail, PerDeltaRmse) {
   const auto r = eval::evaluate(load("eval/fomo/" + kGtNov), load("eval/fomo/" + kNov), opt);
   const double ref[] = {3.7400, 5.5359, 8.3455, 8.7024, 8.6147, 6.9790, 3.9801, 8.3316};
   ASSERT_EQ(r.rte.size(), 8u);
-  for (int i = 0; i < 8; ++i) EXPECT_NEAR(r.rte[i].rmse_m, ref[i], 6e-5) << "delta " << r.rte[i].delta_m;
+  for (int i = 0; i < 8; ++i)
+    EXPECT_NEAR(r.rte[i].rmse_m, ref[i], 6e-5) << "delta " << r.rte[i].delta_m;
 }
 
 TEST(FomoSdkReferenceDetail, CrossSessionEstimatesAndFailedLocalisationScore) {
-  for (const auto& [est, gt] : {std::pair{"yellow_2024-11-21-14-26_yellow_2025-01-29-16-08.txt", kGtJan},
-                                std::pair{"yellow_2025-01-29-16-08_yellow_2024-11-21-14-26.txt", kGtNov}}) {
+  for (const auto& [est, gt] :
+       {std::pair{"yellow_2024-11-21-14-26_yellow_2025-01-29-16-08.txt", kGtJan},
+        std::pair{"yellow_2025-01-29-16-08_yellow_2024-11-21-14-26.txt", kGtNov}}) {
     for (auto align : {A::kKabsch, A::kStart, A::kFull}) {
       eval::EvalOptions opt;
       opt.alignment = align;
       opt.estimate_time_offset = true;
-      const auto r = eval::evaluate(load("eval/fomo/" + gt), load("eval/fomo/" + std::string(est)), opt);
+      const auto r =
+          eval::evaluate(load("eval/fomo/" + gt), load("eval/fomo/" + std::string(est)), opt);
       EXPECT_GT(r.n_associated, 1000) << est;
       EXPECT_TRUE(std::isfinite(r.ape_rmse_m)) << est;
       EXPECT_TRUE(std::isfinite(r.rte100_pct)) << est;
@@ -115,8 +122,9 @@ TEST(FomoSdkReferenceDetail, CrossSessionEstimatesAndFailedLocalisationScore) {
   }
   // The failed localisation is hundreds of metres off and must be reported as such, not hidden.
   eval::EvalOptions opt;
-  const auto bad = eval::evaluate(load("eval/fomo/" + kGtJan),
-                                  load("eval/fomo/yellow_2024-11-21-14-26_yellow_2025-01-29-16-08.txt"), opt);
+  const auto bad =
+      eval::evaluate(load("eval/fomo/" + kGtJan),
+                     load("eval/fomo/yellow_2024-11-21-14-26_yellow_2025-01-29-16-08.txt"), opt);
   EXPECT_GT(bad.ape_rmse_m, 100.0);
 }
 

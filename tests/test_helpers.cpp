@@ -1,8 +1,9 @@
 #include "test_helpers.hpp"
 
-#include <cstdio>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdio>
 
 namespace tiro::test {
 

@@ -1,16 +1,20 @@
 #pragma once
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 namespace tiro::test {
 
-inline std::string fixture(const std::string& rel) { return std::string(TIRO_FIXTURES_DIR) + "/" + rel; }
+inline std::string fixture(const std::string& rel) {
+  return std::string(TIRO_FIXTURES_DIR) + "/" + rel;
+}
 
 /// A fresh, empty temporary folder per test.
 inline std::filesystem::path temp_dir(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() / ("tiro_test_" + name + "_" + std::to_string(::getpid()));
+  auto p = std::filesystem::temp_directory_path() /
+           ("tiro_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;

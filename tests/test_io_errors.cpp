@@ -26,7 +26,8 @@ void expect_input_error(F&& f, const std::vector<std::string>& fragments) {
     FAIL() << "no error thrown";
   } catch (const io::InputError& e) {
     for (const auto& frag : fragments)
-      EXPECT_NE(std::string(e.what()).find(frag), std::string::npos) << "message: " << e.what() << "\nmissing: " << frag;
+      EXPECT_NE(std::string(e.what()).find(frag), std::string::npos)
+          << "message: " << e.what() << "\nmissing: " << frag;
   }
 }
 
@@ -44,7 +45,9 @@ PolarScan small_scan(int rows = 8, int bins = 20) {
   return s;
 }
 
-std::vector<std::uint8_t> scan_png(const PolarScan& s) { return io::encode_png_gray8(io::polar_scan_to_image(s)); }
+std::vector<std::uint8_t> scan_png(const PolarScan& s) {
+  return io::encode_png_gray8(io::polar_scan_to_image(s));
+}
 
 }  // namespace
 
@@ -114,36 +117,45 @@ TEST(BadInput, ImuCsvCases) {
   const auto p = (dir / "vectornav.csv").string();
   const std::string head = "t,ax,ay,az,lx,ly,lz\n1000,0,0,0,0,0,9.8\n";
   write_text(p, head + "2000,0,0,0,0,9.8\n");
-  expect_input_error([&] { io::read_imu_csv(p); }, {"vectornav.csv line 3", "expected 7 columns, found 6"});
+  expect_input_error([&] { io::read_imu_csv(p); },
+                     {"vectornav.csv line 3", "expected 7 columns, found 6"});
   write_text(p, head + "2000,0,abc,0,0,0,9.8\n");
-  expect_input_error([&] { io::read_imu_csv(p); }, {"vectornav.csv line 3", "column 3", "not a number"});
+  expect_input_error([&] { io::read_imu_csv(p); },
+                     {"vectornav.csv line 3", "column 3", "not a number"});
   write_text(p, head + "2000,0,0,nan,0,0,9.8\n");
   expect_input_error([&] { io::read_imu_csv(p); }, {"vectornav.csv line 3", "NaN"});
   write_text(p, head + "1000,0,0,0,0,0,9.8\n");
   expect_input_error([&] { io::read_imu_csv(p); }, {"vectornav.csv line 3", "duplicate timestamp"});
   write_text(p, head + "500,0,0,0,0,0,9.8\n");
   expect_input_error([&] { io::read_imu_csv(p); }, {"vectornav.csv line 3", "unsorted"});
-  expect_input_error([&] { io::read_imu_csv((dir / "missing.csv").string()); }, {"missing.csv", "cannot open"});
+  expect_input_error([&] { io::read_imu_csv((dir / "missing.csv").string()); },
+                     {"missing.csv", "cannot open"});
 }
 
 TEST(BadInput, TrajectoryFiles) {
   const auto dir = test::temp_dir("traj");
   const auto p = (dir / "gt.txt").string();
   write_text(p, "1.0 0 0 0 0 0 0 1\n2.0 1 0 0 0 0 1\n");
-  expect_input_error([&] { io::read_trajectory(p, io::TrajectoryFormat::kTum); }, {"gt.txt line 2", "expected 8"});
+  expect_input_error([&] { io::read_trajectory(p, io::TrajectoryFormat::kTum); },
+                     {"gt.txt line 2", "expected 8"});
   write_text(p, "2.0 0 0 0 0 0 0 1\n1.0 1 0 0 0 0 0 1\n");
-  expect_input_error([&] { io::read_trajectory(p, io::TrajectoryFormat::kTum); }, {"gt.txt line 2", "unsorted"});
+  expect_input_error([&] { io::read_trajectory(p, io::TrajectoryFormat::kTum); },
+                     {"gt.txt line 2", "unsorted"});
   write_text(p, "");
-  expect_input_error([&] { io::read_trajectory(p, io::TrajectoryFormat::kTum); }, {"gt.txt", "no poses"});
+  expect_input_error([&] { io::read_trajectory(p, io::TrajectoryFormat::kTum); },
+                     {"gt.txt", "no poses"});
 }
 
 TEST(BadInput, MissingSessionFolderAndRadarFolder) {
   const auto dir = test::temp_dir("missing");
-  expect_input_error([&] { io::FomoSessionReader((dir / "nope").string()); }, {"nope", "does not exist"});
-  expect_input_error([&] { io::FomoSessionReader(dir.string()); }, {"navtech", "missing radar folder"});
+  expect_input_error([&] { io::FomoSessionReader((dir / "nope").string()); },
+                     {"nope", "does not exist"});
+  expect_input_error([&] { io::FomoSessionReader(dir.string()); },
+                     {"navtech", "missing radar folder"});
   fs::create_directories(dir / "navtech");
   io::write_file_bytes((dir / "navtech/abc.png").string(), scan_png(small_scan()));
-  expect_input_error([&] { io::FomoSessionReader(dir.string()); }, {"abc.png", "not a microsecond timestamp"});
+  expect_input_error([&] { io::FomoSessionReader(dir.string()); },
+                     {"abc.png", "not a microsecond timestamp"});
   fs::remove(dir / "navtech/abc.png");
   io::write_file_bytes((dir / "navtech/1000.png").string(), scan_png(small_scan()));
   io::FomoSessionReader session(dir.string());
@@ -153,7 +165,8 @@ TEST(BadInput, MissingSessionFolderAndRadarFolder) {
 TEST(BadInput, CliExitsNonZeroWithMessage) {
   const auto dir = test::temp_dir("cli");
   write_text(dir / "gt.txt", "1.0 0 0 0 0 0 0 1\n2.0 nan 0 0 0 0 0 1\n");
-  const auto r = test::run_tiro("eval --gt " + (dir / "gt.txt").string() + " --est " + (dir / "gt.txt").string());
+  const auto r = test::run_tiro("eval --gt " + (dir / "gt.txt").string() + " --est " +
+                                (dir / "gt.txt").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("gt.txt line 2"), std::string::npos) << r.output;
   const auto r2 = test::run_tiro("eval --gt " + (dir / "absent.txt").string() + " --est x");

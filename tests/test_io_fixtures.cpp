@@ -85,7 +85,8 @@ TEST(CdrFixture, DecodesRealBScanMessage) {
   EXPECT_NEAR(span_ms, 249.0, 5.0);
   for (std::size_t a = 1; a < 400; ++a)
     EXPECT_EQ((msg.scan.encoder[a] - msg.scan.encoder[a - 1] + 5600) % 5600, 14) << "row " << a;
-  EXPECT_EQ(msg.scan.azimuth_t_us.front(), static_cast<std::int64_t>(msg.timestamps_ns.front() / 1000));
+  EXPECT_EQ(msg.scan.azimuth_t_us.front(),
+            static_cast<std::int64_t>(msg.timestamps_ns.front() / 1000));
 }
 
 TEST(FomoSessionFixture, ReadsScansGroundTruthAndCalibration) {

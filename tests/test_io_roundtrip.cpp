@@ -19,7 +19,8 @@ TEST(RoundTrip, FomoSessionIsLossless) {
   const auto calib = real.read_calibration();
   std::vector<ImuSample> imu;
   for (int i = 0; i < 50; ++i)
-    imu.push_back({1760456485000000LL + 5000 * i, {0.001 * i, -0.5, 1e-7}, {0.1, -0.2, 9.80665 + 1e-9 * i}});
+    imu.push_back(
+        {1760456485000000LL + 5000 * i, {0.001 * i, -0.5, 1e-7}, {0.1, -0.2, 9.80665 + 1e-9 * i}});
 
   const auto dir = test::temp_dir("session_rt");
   io::FomoSessionWriter writer((dir / "red_2025-10-14-11-41").string());
@@ -46,10 +47,12 @@ TEST(RoundTrip, FomoSessionIsLossless) {
   ASSERT_EQ(gt2.size(), gt.size());
   for (std::size_t i = 0; i < gt.size(); ++i) {
     EXPECT_NEAR(gt2[i].t_s, gt[i].t_s, 1e-9);
-    EXPECT_NEAR((gt2[i].T_world_body.translation() - gt[i].T_world_body.translation()).norm(), 0, 1e-8);
+    EXPECT_NEAR((gt2[i].T_world_body.translation() - gt[i].T_world_body.translation()).norm(), 0,
+                1e-8);
   }
   const auto calib2 = back.read_calibration();
-  EXPECT_TRUE(calib2.lookup("base_link", "navtech").isApprox(calib.lookup("base_link", "navtech"), 1e-12));
+  EXPECT_TRUE(
+      calib2.lookup("base_link", "navtech").isApprox(calib.lookup("base_link", "navtech"), 1e-12));
 }
 
 TEST(RoundTrip, TrajectoryFormats) {
@@ -62,13 +65,15 @@ TEST(RoundTrip, TrajectoryFormats) {
     traj.push_back(p);
   }
   const auto dir = test::temp_dir("traj_rt");
-  for (auto f : {io::TrajectoryFormat::kTum, io::TrajectoryFormat::kKitti, io::TrajectoryFormat::kBoreas}) {
+  for (auto f :
+       {io::TrajectoryFormat::kTum, io::TrajectoryFormat::kKitti, io::TrajectoryFormat::kBoreas}) {
     const auto path = (dir / "t.txt").string();
     io::write_trajectory(path, traj, f);
     const auto back = io::read_trajectory(path, f);
     ASSERT_EQ(back.size(), traj.size());
     for (std::size_t i = 0; i < traj.size(); ++i) {
-      EXPECT_TRUE(back[i].T_world_body.isApprox(traj[i].T_world_body, 1e-8)) << "format " << int(f) << " pose " << i;
+      EXPECT_TRUE(back[i].T_world_body.isApprox(traj[i].T_world_body, 1e-8))
+          << "format " << int(f) << " pose " << i;
       if (f == io::TrajectoryFormat::kKitti)
         EXPECT_EQ(back[i].t_s, double(i));
       else

@@ -24,13 +24,13 @@ TEST(EndToEnd, ShortQuarrySequenceStaysWithinAnRteBound) {
   // First 110 s of the quarry scenario: static start, approach, 26 deg downhill, the ditch and
   // the start of the climb with lateral slip. Streamed from the simulator (no disk).
   const auto dir = test::temp_dir("e2e_quarry");
-  const auto r = test::run_tiro("run --sim quarry --season winter --seed 11 --duration 110 --quiet --out " +
-                                dir.string());
+  const auto r = test::run_tiro(
+      "run --sim quarry --season winter --seed 11 --duration 110 --quiet --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = read_json(dir / "summary.json");
   std::printf("%s", r.output.c_str());
-  for (const char* k : {"scans", "registration_failures", "median_ms_per_scan", "p99_ms_per_scan", "decode_ms_median",
-                        "peak_rss_mb", "rte100_pct", "ape_rmse_m"})
+  for (const char* k : {"scans", "registration_failures", "median_ms_per_scan", "p99_ms_per_scan",
+                        "decode_ms_median", "peak_rss_mb", "rte100_pct", "ape_rmse_m"})
     EXPECT_TRUE(j.contains(k)) << k;
   const int scans = j["scans"].get<int>();
   EXPECT_GT(scans, 430);
@@ -41,15 +41,20 @@ TEST(EndToEnd, ShortQuarrySequenceStaysWithinAnRteBound) {
   EXPECT_LT(j["registration_failures"].get<int>(), scans / 10);
   for (const char* f : {"trajectory.tum", "trajectory.kitti", "diagnostics.csv", "config.yaml"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
-  EXPECT_EQ(io::read_trajectory((dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum).size(), std::size_t(scans));
+  EXPECT_EQ(
+      io::read_trajectory((dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum).size(),
+      std::size_t(scans));
 }
 
 TEST(EndToEnd, SameInputGivesTheSameTrajectory) {
   const auto a = test::temp_dir("det_a"), b = test::temp_dir("det_b");
   for (const auto& d : {a, b})
-    ASSERT_EQ(test::run_tiro("run --sim red --seed 4 --duration 40 --quiet --out " + d.string()).exit_code, 0);
+    ASSERT_EQ(test::run_tiro("run --sim red --seed 4 --duration 40 --quiet --out " + d.string())
+                  .exit_code,
+              0);
   std::ifstream fa(a / "trajectory.tum"), fb(b / "trajectory.tum");
-  const std::string sa((std::istreambuf_iterator<char>(fa)), {}), sb((std::istreambuf_iterator<char>(fb)), {});
+  const std::string sa((std::istreambuf_iterator<char>(fa)), {}),
+      sb((std::istreambuf_iterator<char>(fb)), {});
   EXPECT_FALSE(sa.empty());
   EXPECT_EQ(sa, sb);
 }
@@ -84,7 +89,8 @@ TEST(Config, UnknownKeysAndBadValuesAreRejectedByName) {
   EXPECT_EQ(io::odometry_config_yaml(again), io::odometry_config_yaml(ok));
   // The CLI names the key and exits non-zero.
   std::ofstream(path) << "registration:\n  voxel: 1.0\n";
-  const auto r = test::run_tiro("run --sim red --duration 12 --quiet --config " + path + " --out " + (dir / "o").string());
+  const auto r = test::run_tiro("run --sim red --duration 12 --quiet --config " + path + " --out " +
+                                (dir / "o").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("registration.voxel"), std::string::npos) << r.output;
 }
@@ -92,29 +98,37 @@ TEST(Config, UnknownKeysAndBadValuesAreRejectedByName) {
 TEST(Config, ShippedDefaultsFileMatchesTheBuiltInDefaults) {
   OdometryConfig from_file;
   io::load_odometry_config(std::string(TIRO_SOURCE_DIR) + "/config/tiro.yaml", from_file);
-  EXPECT_EQ(io::odometry_config_yaml(from_file), io::odometry_config_yaml(io::odometry_preset("tiro")));
+  EXPECT_EQ(io::odometry_config_yaml(from_file),
+            io::odometry_config_yaml(io::odometry_preset("tiro")));
 }
 
 TEST(EndToEnd, BadScanMidwayKeepsTheTrajectorySoFar) {
   const auto dir = test::temp_dir("midway");
   const auto session = dir / "session";
-  ASSERT_EQ(test::run_tiro("sim --scenario red --duration 14 --quiet --out " + session.string()).exit_code, 0);
+  ASSERT_EQ(test::run_tiro("sim --scenario red --duration 14 --quiet --out " + session.string())
+                .exit_code,
+            0);
   // Truncate the 50th scan.
   std::vector<fs::path> scans;
   for (const auto& e : fs::directory_iterator(session / "navtech")) scans.push_back(e.path());
   std::sort(scans.begin(), scans.end());
   ASSERT_GT(scans.size(), 50u);
   fs::resize_file(scans[50], fs::file_size(scans[50]) / 3);
-  const auto r = test::run_tiro("run " + session.string() + " --quiet --out " + (dir / "run").string());
+  const auto r =
+      test::run_tiro("run " + session.string() + " --quiet --out " + (dir / "run").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find(scans[50].filename().string()), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("truncated PNG"), std::string::npos) << r.output;
-  EXPECT_EQ(io::read_trajectory((dir / "run" / "trajectory.tum").string(), io::TrajectoryFormat::kTum).size(), 50u);
+  EXPECT_EQ(
+      io::read_trajectory((dir / "run" / "trajectory.tum").string(), io::TrajectoryFormat::kTum)
+          .size(),
+      50u);
   const auto j = read_json(dir / "run" / "summary.json");
   EXPECT_TRUE(j.contains("error"));
   // A missing IMU file is named.
   fs::remove(session / "vectornav.csv");
-  const auto m = test::run_tiro("run " + session.string() + " --quiet --out " + (dir / "run2").string());
+  const auto m =
+      test::run_tiro("run " + session.string() + " --quiet --out " + (dir / "run2").string());
   EXPECT_NE(m.exit_code, 0);
   EXPECT_NE(m.output.find("vectornav.csv"), std::string::npos) << m.output;
 }

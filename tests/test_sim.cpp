@@ -2,10 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <filesystem>
-#include <set>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <set>
 
 #include "test_helpers.hpp"
 #include "tiro/core/geometry.hpp"
@@ -78,9 +78,12 @@ TEST(SimImu, NoiseFreeGyroAndAccelIntegrateToTheGroundTruth) {
   const auto imu = s.imu();
   ASSERT_EQ(imu.size(), gt.t_s.size());
   const double dt = 1.0 / gt.rate_hz;
-  auto R_imu = [&](std::size_t k) { return Eigen::Matrix3d(gt.orientation[k].toRotationMatrix() * T_bi.linear()); };
+  auto R_imu = [&](std::size_t k) {
+    return Eigen::Matrix3d(gt.orientation[k].toRotationMatrix() * T_bi.linear());
+  };
   auto p_imu = [&](std::size_t k) {
-    return Eigen::Vector3d(gt.position[k] + gt.orientation[k].toRotationMatrix() * T_bi.translation());
+    return Eigen::Vector3d(gt.position[k] +
+                           gt.orientation[k].toRotationMatrix() * T_bi.translation());
   };
   Eigen::Quaterniond q(R_imu(0));
   Eigen::Vector3d v = (p_imu(1) - p_imu(0)) / dt;
@@ -93,8 +96,8 @@ TEST(SimImu, NoiseFreeGyroAndAccelIntegrateToTheGroundTruth) {
     v += (R_imu(k) * imu[k].accel_m_s2 - Eigen::Vector3d(0, 0, kGravity_m_s2)) * dt;
     worst_v = std::max(worst_v, (v - (p_imu(k + 1) - p_imu(k)) / dt).norm());
   }
-  std::printf("worst orientation error %.2e deg, worst velocity error %.2e m/s over %.0f s\n", worst_deg, worst_v,
-              gt.duration_s());
+  std::printf("worst orientation error %.2e deg, worst velocity error %.2e m/s over %.0f s\n",
+              worst_deg, worst_v, gt.duration_s());
   EXPECT_LT(worst_deg, 1e-3);
   EXPECT_LT(worst_v, 1e-6);
   // At rest the accelerometer reads +g along the world vertical.
@@ -104,7 +107,8 @@ TEST(SimImu, NoiseFreeGyroAndAccelIntegrateToTheGroundTruth) {
 TEST(SimRadar, KnownReflectorAppearsAtTheRightRangeAndAzimuth) {
   World w = flat_world();
   // A concrete post 40 m ahead and 30 m to the left of base_link.
-  w.primitives.push_back({Primitive::Kind::kCylinder, Material::kConcrete, {40, 30, 0}, {0.5, 0, 6}, 0});
+  w.primitives.push_back(
+      {Primitive::Kind::kCylinder, Material::kConcrete, {40, 30, 0}, {0.5, 0, 6}, 0});
   w.finalise();
   const auto calib = simulated_calibration();
   const auto T_br = calib.lookup("base_link", "navtech");
@@ -141,12 +145,15 @@ TEST(SimRadar, PitchedDownVehicleSeesTheGroundWhereGeometryPredicts) {
   const double az_fwd = std::atan2(fwd_r.y(), fwd_r.x());
   const std::size_t row = row_towards(scan, az_fwd);
   const int bin = argmax_bin(scan, row, int(5 / scan.range_resolution_m));
-  std::printf("ground return ahead at %.2f m, geometry predicts %.2f m\n", bin * scan.range_resolution_m, expect);
+  std::printf("ground return ahead at %.2f m, geometry predicts %.2f m\n",
+              bin * scan.range_resolution_m, expect);
   EXPECT_NEAR(bin * scan.range_resolution_m, expect, 0.25 * expect);
   EXPECT_GT(scan.row(row)[bin], 60);
   // Behind, the beam points up: no ground return.
   const std::size_t back = row_towards(scan, az_fwd + M_PI);
-  EXPECT_LT(*std::max_element(scan.row(back) + int(5 / scan.range_resolution_m), scan.row(back) + scan.num_bins), 60);
+  EXPECT_LT(*std::max_element(scan.row(back) + int(5 / scan.range_resolution_m),
+                              scan.row(back) + scan.num_bins),
+            60);
   // Level, the ground is out of the main beam at short range.
   const GroundTruth level = standing(Eigen::Matrix3d::Identity(), 1.114);
   const PolarScan flat = radar.render(level, T_br, 0.1, 0, 0);
@@ -199,8 +206,9 @@ TEST(SimTilt, QuarryAndOrangeReachThePapersDynamicsRedStaysFlat) {
     for (std::uint64_t seed : {1, 2}) {
       Simulator s(make_simulator_config(name, "winter", seed));
       const auto t = tilt_stats(s);
-      std::printf("%s seed %llu: |pitch| %.1f |roll| %.1f, per-scan dpitch %.1f droll %.1f deg\n", name,
-                  (unsigned long long)seed, t.max_pitch, t.max_roll, t.max_dpitch, t.max_droll);
+      std::printf("%s seed %llu: |pitch| %.1f |roll| %.1f, per-scan dpitch %.1f droll %.1f deg\n",
+                  name, (unsigned long long)seed, t.max_pitch, t.max_roll, t.max_dpitch,
+                  t.max_droll);
       EXPECT_GE(t.max_pitch, 25.0) << name;
       EXPECT_GE(t.max_roll, 7.0) << name;
       EXPECT_GE(t.max_dpitch, 10.0) << name;
@@ -245,15 +253,16 @@ TEST(SimRadar, IntensityStatisticsAreCloseToTheRealFomoScan) {
   std::vector<PolarScan> scans;
   for (std::size_t i = 60; i < s.num_scans(); i += 150) scans.push_back(s.scan(i));
   const auto sim = stats(scans);
-  std::printf("               real   sim\nmedian 150-300 %5.1f %5.1f\nmedian 100-150 %5.1f %5.1f\n"
-              "frac>60 5-100  %5.3f %5.3f\npeak           %5.0f %5.0f\n",
-              real.median_far, sim.median_far, real.median_mid, sim.median_mid, real.frac60, sim.frac60, real.peak,
-              sim.peak);
-  EXPECT_NEAR(sim.median_far, real.median_far, 3);    // noise floor far out
-  EXPECT_NEAR(sim.median_mid, real.median_mid, 3);    // and how it falls with range
-  EXPECT_GT(sim.frac60, 0.5 * real.frac60);           // share of strong bins in 5-100 m
+  std::printf(
+      "               real   sim\nmedian 150-300 %5.1f %5.1f\nmedian 100-150 %5.1f %5.1f\n"
+      "frac>60 5-100  %5.3f %5.3f\npeak           %5.0f %5.0f\n",
+      real.median_far, sim.median_far, real.median_mid, sim.median_mid, real.frac60, sim.frac60,
+      real.peak, sim.peak);
+  EXPECT_NEAR(sim.median_far, real.median_far, 3);  // noise floor far out
+  EXPECT_NEAR(sim.median_mid, real.median_mid, 3);  // and how it falls with range
+  EXPECT_GT(sim.frac60, 0.5 * real.frac60);         // share of strong bins in 5-100 m
   EXPECT_LT(sim.frac60, 2.0 * real.frac60);
-  EXPECT_NEAR(sim.peak, real.peak, 25);               // peak levels
+  EXPECT_NEAR(sim.peak, real.peak, 25);  // peak levels
 }
 
 TEST(SimOutput, WritesAFomoSessionTheReadersAccept) {
@@ -270,6 +279,8 @@ TEST(SimOutput, WritesAFomoSessionTheReadersAccept) {
   EXPECT_EQ(scan.t_us, r.scan_stamp_us(3));
   EXPECT_EQ(r.read_imu().size(), s.imu().size());
   EXPECT_TRUE(r.has_ground_truth());
-  EXPECT_TRUE(r.read_calibration().lookup("base_link", "navtech").isApprox(s.calibration().lookup("base_link", "navtech")));
+  EXPECT_TRUE(r.read_calibration()
+                  .lookup("base_link", "navtech")
+                  .isApprox(s.calibration().lookup("base_link", "navtech")));
   EXPECT_TRUE(std::filesystem::exists(dir / "gt_6dof.txt"));
 }

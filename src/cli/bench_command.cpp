@@ -33,8 +33,10 @@ const char* kSeasons[4] = {"summer", "fall", "winter", "spring"};
 // The paper's protocol: 11 Red-like and 9 Orange-like runs over four seasons, distinct seeds.
 std::vector<Sequence> paper_protocol() {
   std::vector<Sequence> s;
-  for (int i = 0; i < 11; ++i) s.push_back({"red", "red", kSeasons[i % 4], std::uint64_t(1 + i), 0});
-  for (int i = 0; i < 9; ++i) s.push_back({"orange", "orange", kSeasons[(i + 2) % 4], std::uint64_t(101 + i), 0});
+  for (int i = 0; i < 11; ++i)
+    s.push_back({"red", "red", kSeasons[i % 4], std::uint64_t(1 + i), 0});
+  for (int i = 0; i < 9; ++i)
+    s.push_back({"orange", "orange", kSeasons[(i + 2) % 4], std::uint64_t(101 + i), 0});
   return s;
 }
 
@@ -54,8 +56,8 @@ void write_truth_csv(const sim::Simulator& s, const std::string& path) {
   const double t0 = double(s.config().start_time_us) * 1e-6;
   for (std::size_t k = 0; k < gt.t_s.size(); k += std::size_t(gt.rate_hz / 10)) {
     const Eigen::Vector3d rpy = roll_pitch_yaw(gt.orientation[k].toRotationMatrix());
-    f << std::fixed << t0 + gt.t_s[k] << "," << gt.position[k].x() << "," << gt.position[k].y() << ","
-      << gt.position[k].z() << "," << rad2deg(rpy.x()) << "," << rad2deg(rpy.y()) << "\n";
+    f << std::fixed << t0 + gt.t_s[k] << "," << gt.position[k].x() << "," << gt.position[k].y()
+      << "," << gt.position[k].z() << "," << rad2deg(rpy.x()) << "," << rad2deg(rpy.y()) << "\n";
   }
 }
 
@@ -69,9 +71,11 @@ Runner add_bench_command(CLI::App& app) {
     int jobs = 0;
   };
   auto a = std::make_shared<Args>();
-  auto* cmd = app.add_subcommand("bench", "Benchmark methods x simulated sequences (the paper's protocol by default)");
+  auto* cmd = app.add_subcommand(
+      "bench", "Benchmark methods x simulated sequences (the paper's protocol by default)");
   cmd->add_option("--out", a->out, "output folder (re-running resumes: finished runs are kept)");
-  cmd->add_flag("--quick", a->quick, "CI-sized: one red and one orange-like (quarry) run per method");
+  cmd->add_flag("--quick", a->quick,
+                "CI-sized: one red and one orange-like (quarry) run per method");
   cmd->add_option("--methods", a->methods, "methods to run (default: all implemented)")
       ->delimiter(',')
       ->check(CLI::IsMember(all_method_names()));
@@ -96,8 +100,8 @@ Runner add_bench_command(CLI::App& app) {
     std::mutex print_mutex;
     std::atomic<int> done{0}, skipped{0};
     const int threads = a->jobs > 0 ? a->jobs : int(std::thread::hardware_concurrency());
-    std::printf("tiro bench: %zu sequences x %zu methods = %zu runs on %d threads -> %s\n", seqs.size(),
-                methods.size(), jobs.size(), threads, a->out.c_str());
+    std::printf("tiro bench: %zu sequences x %zu methods = %zu runs on %d threads -> %s\n",
+                seqs.size(), methods.size(), jobs.size(), threads, a->out.c_str());
     tbb::task_arena arena(threads);
     arena.execute([&] {
       tbb::parallel_for(std::size_t(0), jobs.size(), std::size_t(1), [&](std::size_t i) {
@@ -113,7 +117,8 @@ Runner add_bench_command(CLI::App& app) {
         sim::Simulator simulator(cfg);
         const fs::path seq_dir = fs::path(a->out) / "runs" / job.seq.name();
         fs::create_directories(seq_dir);
-        if (!fs::exists(seq_dir / "truth.csv")) write_truth_csv(simulator, (seq_dir / "truth.csv").string());
+        if (!fs::exists(seq_dir / "truth.csv"))
+          write_truth_csv(simulator, (seq_dir / "truth.csv").string());
         RunOptions opt;
         opt.method = job.method;
         opt.progress = false;
@@ -126,20 +131,24 @@ Runner add_bench_command(CLI::App& app) {
         } catch (const std::exception& e) {
           s.error = e.what();
           fs::create_directories(tmp);
-          std::ofstream(tmp / "summary.json") << nlohmann::json{{"method", job.method}, {"error", s.error}}.dump(2);
+          std::ofstream(tmp / "summary.json")
+              << nlohmann::json{{"method", job.method}, {"error", s.error}}.dump(2);
         }
         fs::remove_all(dir);
         fs::rename(tmp, dir);  // a run counts as finished only once complete
         std::lock_guard<std::mutex> lock(print_mutex);
-        std::printf("[%3d/%zu] %-22s %-20s RTE %6.2f %%  %s\n", ++done, jobs.size(), job.seq.name().c_str(),
-                    job.method.c_str(), s.eval3d ? s.eval3d->rte100_pct : NAN, s.error.c_str());
+        std::printf("[%3d/%zu] %-22s %-20s RTE %6.2f %%  %s\n", ++done, jobs.size(),
+                    job.seq.name().c_str(), job.method.c_str(),
+                    s.eval3d ? s.eval3d->rte100_pct : NAN, s.error.c_str());
         std::fflush(stdout);
       });
     });
     // Collect.
     std::ofstream csv(fs::path(a->out) / "results.csv");
-    csv << "method,sequence,trajectory,season,seed,rte100_pct,rte100_2d_pct,kitti_t_err_pct,kitti_r_err_deg_per_100m,"
-           "ape_rmse_m,ape_rmse_2d_m,final_error_m,path_length_m,failed,median_ms_per_scan,scans,registration_failures\n";
+    csv << "method,sequence,trajectory,season,seed,rte100_pct,rte100_2d_pct,kitti_t_err_pct,kitti_"
+           "r_err_deg_per_100m,"
+           "ape_rmse_m,ape_rmse_2d_m,final_error_m,path_length_m,failed,median_ms_per_scan,scans,"
+           "registration_failures\n";
     int failed_runs = 0, missing = 0;
     for (const auto& job : jobs) {
       const fs::path dir = fs::path(a->out) / "runs" / job.seq.name() / job.method;
@@ -157,17 +166,20 @@ Runner add_bench_command(CLI::App& app) {
       const bool failed = j.contains("error") || !std::isfinite(fin) || fin > 0.1 * len;
       failed_runs += failed;
       char line[1024];
-      std::snprintf(line, sizeof line, "%s,%s,%s,%s,%llu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.1f,%d,%.3f,%d,%d\n",
-                    job.method.c_str(), job.seq.name().c_str(), job.seq.trajectory.c_str(), job.seq.season.c_str(),
-                    (unsigned long long)job.seq.seed, num(j, "rte100_pct"), num(j, "rte100_2d_pct"),
-                    num(j, "kitti_t_err_pct"), num(j, "kitti_r_err_deg_per_100m"), num(j, "ape_rmse_m"),
+      std::snprintf(line, sizeof line,
+                    "%s,%s,%s,%s,%llu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.1f,%d,%.3f,%d,%d\n",
+                    job.method.c_str(), job.seq.name().c_str(), job.seq.trajectory.c_str(),
+                    job.seq.season.c_str(), (unsigned long long)job.seq.seed, num(j, "rte100_pct"),
+                    num(j, "rte100_2d_pct"), num(j, "kitti_t_err_pct"),
+                    num(j, "kitti_r_err_deg_per_100m"), num(j, "ape_rmse_m"),
                     num(j, "ape_rmse_2d_m"), fin, len, failed ? 1 : 0, num(j, "median_ms_per_scan"),
                     j.value("scans", 0), j.value("registration_failures", 0));
       csv << line;
     }
     csv.close();
-    std::printf("tiro bench: %zu runs (%d resumed), %d failed/diverged, %d missing -> %s/results.csv\n", jobs.size(),
-                skipped.load(), failed_runs, missing, a->out.c_str());
+    std::printf(
+        "tiro bench: %zu runs (%d resumed), %d failed/diverged, %d missing -> %s/results.csv\n",
+        jobs.size(), skipped.load(), failed_runs, missing, a->out.c_str());
     if (!a->no_report && !run_figure_script({"bench", a->out})) return 1;
     return missing == 0 ? 0 : 1;
   };

@@ -32,7 +32,8 @@ Runner add_eval_command(CLI::App& app) {
   cmd->add_option("--json", args->json_out, "write all numbers to this JSON file");
   return [args]() {
     const auto est_fmt = io::parse_trajectory_format(args->format);
-    const auto gt_fmt = io::parse_trajectory_format(args->gt_format.empty() ? args->format : args->gt_format);
+    const auto gt_fmt =
+        io::parse_trajectory_format(args->gt_format.empty() ? args->format : args->gt_format);
     const auto gt = io::read_trajectory(args->gt, gt_fmt);
     const auto est = io::read_trajectory(args->est, est_fmt);
     eval::EvalOptions opt;
@@ -40,7 +41,8 @@ Runner add_eval_command(CLI::App& app) {
     opt.estimate_time_offset = args->time_offset;
     opt.planar = args->planar;
     opt.max_time_diff_s = args->max_diff;
-    opt.associate_by_index = est_fmt == io::TrajectoryFormat::kKitti || gt_fmt == io::TrajectoryFormat::kKitti;
+    opt.associate_by_index =
+        est_fmt == io::TrajectoryFormat::kKitti || gt_fmt == io::TrajectoryFormat::kKitti;
     const auto r = eval::evaluate(gt, est, opt);
     std::printf("%s", format_eval_table(r, opt).c_str());
     if (!args->json_out.empty()) {

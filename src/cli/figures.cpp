@@ -30,14 +30,15 @@ void write_sim_pictures(const sim::Simulator& s, const std::string& dir, std::ve
     for (int j = 0; j < t.ny(); j += step)
       for (int i = 0; i < t.nx(); i += step) {
         const auto p = t.node(i, j);
-        f << p.x() << "," << p.y() << "," << t.height(p.x(), p.y()) << "," << int(t.material(p.x(), p.y())) << "\n";
+        f << p.x() << "," << p.y() << "," << t.height(p.x(), p.y()) << ","
+          << int(t.material(p.x(), p.y())) << "\n";
       }
     std::ofstream o(pic / "objects.csv");
     o << "kind,x,y,radius_m,material\n";
     for (const auto& p : s.world().primitives)
       o << int(p.kind) << "," << p.center.x() << "," << p.center.y() << ","
-        << (p.kind == sim::Primitive::Kind::kBox ? std::hypot(p.size.x(), p.size.y()) : p.size.x()) << ","
-        << int(p.material) << "\n";
+        << (p.kind == sim::Primitive::Kind::kBox ? std::hypot(p.size.x(), p.size.y()) : p.size.x())
+        << "," << int(p.material) << "\n";
   }
   const auto& gt = s.truth();
   {
@@ -45,8 +46,9 @@ void write_sim_pictures(const sim::Simulator& s, const std::string& dir, std::ve
     f << "t_s,x,y,z,roll_deg,pitch_deg,yaw_deg,speed_m_s\n";
     for (std::size_t k = 0; k < gt.t_s.size(); k += std::size_t(gt.rate_hz / 10)) {
       const Eigen::Vector3d rpy = roll_pitch_yaw(gt.orientation[k].toRotationMatrix());
-      f << gt.t_s[k] << "," << gt.position[k].x() << "," << gt.position[k].y() << "," << gt.position[k].z() << ","
-        << rad2deg(rpy.x()) << "," << rad2deg(rpy.y()) << "," << rad2deg(rpy.z()) << "," << gt.speed_m_s[k] << "\n";
+      f << gt.t_s[k] << "," << gt.position[k].x() << "," << gt.position[k].y() << ","
+        << gt.position[k].z() << "," << rad2deg(rpy.x()) << "," << rad2deg(rpy.y()) << ","
+        << rad2deg(rpy.z()) << "," << gt.speed_m_s[k] << "\n";
     }
   }
   if (scans.empty() && s.num_scans() > 0) {
@@ -65,8 +67,8 @@ void write_sim_pictures(const sim::Simulator& s, const std::string& dir, std::ve
     if (i < 0 || std::size_t(i) >= s.num_scans()) continue;
     const auto scan = s.scan(std::size_t(i));
     const Eigen::Vector3d rpy = roll_pitch_yaw(s.truth_at_us(scan.t_us).linear());
-    f << i << "," << (fs::path(dir) / "navtech" / (std::to_string(scan.t_us) + ".png")).string() << ","
-      << rad2deg(rpy.x()) << "," << rad2deg(rpy.y()) << "\n";
+    f << i << "," << (fs::path(dir) / "navtech" / (std::to_string(scan.t_us) + ".png")).string()
+      << "," << rad2deg(rpy.x()) << "," << rad2deg(rpy.y()) << "\n";
   }
   f.close();
   run_figure_script({"sim", pic.string()});

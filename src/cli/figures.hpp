@@ -15,6 +15,7 @@ bool run_figure_script(const std::vector<std::string>& args);
 /// out/pictures/: top view of the world with the trajectory coloured by pitch, and Cartesian
 /// images of the chosen scans (default: the steepest-pitch scan and a few others) with the
 /// vehicle's roll/pitch printed on them.
-void write_sim_pictures(const sim::Simulator& simulator, const std::string& session_dir, std::vector<int> scans);
+void write_sim_pictures(const sim::Simulator& simulator, const std::string& session_dir,
+                        std::vector<int> scans);
 
 }  // namespace tiro::cli

@@ -45,7 +45,8 @@ std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::Seq
                                             std::string* config_yaml) {
   if (opt.method == "orora")
     throw io::ConfigError(
-        "method 'orora' (ORB features + max-clique + GNC) is not implemented yet; see issue 5 and the benchmark report");
+        "method 'orora' (ORB features + max-clique + GNC) is not implemented yet; see issue 5 and "
+        "the benchmark report");
   if (opt.method == "cfear") {
     CfearConfig cfg;
     if (!opt.config_path.empty()) io::load_cfear_config(opt.config_path, cfg);
@@ -70,26 +71,33 @@ eval::EvalResult evaluate_run(const Trajectory& gt, const Trajectory& est, bool 
   return eval::evaluate(gt, est, o);
 }
 
-RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt, const std::string& out_dir) {
+RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt,
+                        const std::string& out_dir) {
   namespace fs = std::filesystem;
   fs::create_directories(out_dir);
   std::string cfg_yaml;
   const auto method = make_method(opt, src, &cfg_yaml);
   std::ofstream(fs::path(out_dir) / "config.yaml") << cfg_yaml;
-  if (opt.print_config) std::fprintf(stderr, "effective configuration (%s):\n%s", opt.method.c_str(), cfg_yaml.c_str());
+  if (opt.print_config)
+    std::fprintf(stderr, "effective configuration (%s):\n%s", opt.method.c_str(), cfg_yaml.c_str());
 
   RunSummary sum;
   sum.method = opt.method;
   sum.sequence = src.name();
   OdometryMethod& odom = *method;
-  io::TrajectoryWriter tum((fs::path(out_dir) / "trajectory.tum").string(), io::TrajectoryFormat::kTum);
-  io::TrajectoryWriter kitti((fs::path(out_dir) / "trajectory.kitti").string(), io::TrajectoryFormat::kKitti);
+  io::TrajectoryWriter tum((fs::path(out_dir) / "trajectory.tum").string(),
+                           io::TrajectoryFormat::kTum);
+  io::TrajectoryWriter kitti((fs::path(out_dir) / "trajectory.kitti").string(),
+                             io::TrajectoryFormat::kKitti);
   std::FILE* diag = std::fopen((fs::path(out_dir) / "diagnostics.csv").c_str(), "w");
-  if (!diag) throw io::InputError((fs::path(out_dir) / "diagnostics.csv").string(), "cannot open for writing");
-  std::fprintf(diag,
-               "scan,t_s,status,features,after_tilt_filter,source_voxels,submap_points,icp_iterations,"
-               "icp_correspondences,icp_rmse_m,matched_submap,inserted_submap,submaps,ms_decode,ms_features,"
-               "ms_deskew,ms_lookup,ms_filter,ms_icp,ms_update,ms_total\n");
+  if (!diag)
+    throw io::InputError((fs::path(out_dir) / "diagnostics.csv").string(),
+                         "cannot open for writing");
+  std::fprintf(
+      diag,
+      "scan,t_s,status,features,after_tilt_filter,source_voxels,submap_points,icp_iterations,"
+      "icp_correspondences,icp_rmse_m,matched_submap,inserted_submap,submaps,ms_decode,ms_features,"
+      "ms_deskew,ms_lookup,ms_filter,ms_icp,ms_update,ms_total\n");
   Trajectory est;
   std::vector<double> proc_ms, decode_ms;
   try {
@@ -99,7 +107,8 @@ RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt, co
     for (std::size_t i = 0; i < src.num_scans(); ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       const PolarScan scan = src.scan(i);
-      const double dec = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double dec =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       // Feed the IMU up to the end of this sweep (plus one sample for interpolation).
       const std::int64_t end_us = scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.back();
       while (next_imu < imu.size() && imu[next_imu].t_us <= end_us) odom.add_imu(imu[next_imu++]);
@@ -116,11 +125,13 @@ RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt, co
       sum.registration_failures += d.status == ScanStatus::kRegistrationFailed;
       sum.no_submap += d.status == ScanStatus::kNoSubmap;
       ++sum.scans;
-      std::fprintf(diag, "%zu,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", i,
-                   r.pose.t_s, to_string(d.status), d.features, d.after_tilt_filter, d.source_voxels, d.submap_points,
-                   d.icp_iterations, d.icp_correspondences, d.icp_rmse_m, d.matched_submap, d.inserted_submap,
-                   d.submaps, dec, d.ms_features, d.ms_deskew, d.ms_lookup, d.ms_filter, d.ms_icp, d.ms_update,
-                   d.ms_total);
+      std::fprintf(
+          diag,
+          "%zu,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+          i, r.pose.t_s, to_string(d.status), d.features, d.after_tilt_filter, d.source_voxels,
+          d.submap_points, d.icp_iterations, d.icp_correspondences, d.icp_rmse_m, d.matched_submap,
+          d.inserted_submap, d.submaps, dec, d.ms_features, d.ms_deskew, d.ms_lookup, d.ms_filter,
+          d.ms_icp, d.ms_update, d.ms_total);
       char extra[64];
       std::snprintf(extra, sizeof extra, "%.1f ms/scan", d.ms_total);
       bar.update(i + 1, extra);
@@ -156,9 +167,10 @@ RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt, co
     f << "t_s,gt_x,gt_y,gt_z,est_x,est_y,est_z,error_m\n";
     const auto& e = *sum.eval3d;
     for (std::size_t k = 0; k < e.t_s.size(); ++k)
-      f << std::fixed << e.t_s[k] << "," << e.ref_positions[k].x() << "," << e.ref_positions[k].y() << ","
-        << e.ref_positions[k].z() << "," << e.est_positions[k].x() << "," << e.est_positions[k].y() << ","
-        << e.est_positions[k].z() << "," << (e.est_positions[k] - e.ref_positions[k]).norm() << "\n";
+      f << std::fixed << e.t_s[k] << "," << e.ref_positions[k].x() << "," << e.ref_positions[k].y()
+        << "," << e.ref_positions[k].z() << "," << e.est_positions[k].x() << ","
+        << e.est_positions[k].y() << "," << e.est_positions[k].z() << ","
+        << (e.est_positions[k] - e.ref_positions[k]).norm() << "\n";
   }
   nlohmann::json j;
   j["method"] = sum.method;
@@ -194,15 +206,17 @@ RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt, co
 std::string format_summary(const RunSummary& s) {
   char buf[1024];
   std::string out;
-  std::snprintf(buf, sizeof buf,
-                "%s on %s: %d scans, %d registration failures, %d without a submap\n"
-                "  processing %.2f ms/scan median (p99 %.2f), decode %.2f ms median, peak RSS %.0f MB\n",
-                s.method.c_str(), s.sequence.c_str(), s.scans, s.registration_failures, s.no_submap,
-                s.median_ms_per_scan, s.p99_ms_per_scan, s.decode_ms_median, s.peak_rss_mb);
+  std::snprintf(
+      buf, sizeof buf,
+      "%s on %s: %d scans, %d registration failures, %d without a submap\n"
+      "  processing %.2f ms/scan median (p99 %.2f), decode %.2f ms median, peak RSS %.0f MB\n",
+      s.method.c_str(), s.sequence.c_str(), s.scans, s.registration_failures, s.no_submap,
+      s.median_ms_per_scan, s.p99_ms_per_scan, s.decode_ms_median, s.peak_rss_mb);
   out += buf;
   if (s.eval3d) {
     std::snprintf(buf, sizeof buf,
-                  "  RTE(100 m) %.2f %% (2-D %.2f %%), APE %.2f m, final error %.2f m, KITTI t_err %.2f %% over %.0f m\n",
+                  "  RTE(100 m) %.2f %% (2-D %.2f %%), APE %.2f m, final error %.2f m, KITTI t_err "
+                  "%.2f %% over %.0f m\n",
                   s.eval3d->rte100_pct, s.eval2d ? s.eval2d->rte100_pct : NAN, s.eval3d->ape_rmse_m,
                   s.eval3d->final_error_m, s.eval3d->kitti.t_err_pct, s.eval3d->ref_path_length_m);
     out += buf;

@@ -2,10 +2,9 @@
 // trajectory.tum, trajectory.kitti, diagnostics.csv, config.yaml, summary.json.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
-
-#include <memory>
 
 #include "tiro/core/odometry.hpp"
 #include "tiro/eval/metrics.hpp"
@@ -40,7 +39,8 @@ std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::Seq
 
 /// Never throws for bad data inside the sequence: the error is recorded in the summary (and the
 /// trajectory so far is on disk). Throws for a config problem before the run starts.
-RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt, const std::string& out_dir);
+RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt,
+                        const std::string& out_dir);
 
 /// The evaluation used by run/bench: kabsch alignment (FoMo) in 3-D, and the 2-D variant.
 eval::EvalResult evaluate_run(const Trajectory& gt, const Trajectory& est, bool planar);

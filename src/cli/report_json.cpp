@@ -5,7 +5,9 @@
 
 namespace tiro::cli {
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 nlohmann::json eval_to_json(const eval::EvalResult& r, const eval::EvalOptions& opt) {
   nlohmann::json j;
@@ -21,7 +23,9 @@ nlohmann::json eval_to_json(const eval::EvalResult& r, const eval::EvalOptions& 
   j["kitti_r_err_deg_per_100m"] = number_or_null(r.kitti.r_err_deg_per_100m);
   j["kitti_segments"] = r.kitti.segments;
   for (const auto& d : r.rte)
-    j["rte"].push_back({{"delta_m", d.delta_m}, {"segments", d.segments}, {"rmse_m", number_or_null(d.rmse_m)},
+    j["rte"].push_back({{"delta_m", d.delta_m},
+                        {"segments", d.segments},
+                        {"rmse_m", number_or_null(d.rmse_m)},
                         {"rte_pct", number_or_null(d.rte_pct)}});
   for (const auto& k : r.kitti.per_length)
     j["kitti_per_length"].push_back({{"length_m", k.length_m},
@@ -34,13 +38,16 @@ nlohmann::json eval_to_json(const eval::EvalResult& r, const eval::EvalOptions& 
 std::string format_eval_table(const eval::EvalResult& r, const eval::EvalOptions& opt) {
   std::string s;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "associated poses   %d (time shift %+.3f s, align %s%s)\n", r.n_associated,
-                r.time_shift_s, eval::to_string(opt.alignment).c_str(), opt.planar ? ", 2-D" : "");
+  std::snprintf(buf, sizeof buf, "associated poses   %d (time shift %+.3f s, align %s%s)\n",
+                r.n_associated, r.time_shift_s, eval::to_string(opt.alignment).c_str(),
+                opt.planar ? ", 2-D" : "");
   s += buf;
-  std::snprintf(buf, sizeof buf, "reference length   %.1f m\nAPE RMSE           %.3f m\nfinal error        %.3f m\n",
+  std::snprintf(buf, sizeof buf,
+                "reference length   %.1f m\nAPE RMSE           %.3f m\nfinal error        %.3f m\n",
                 r.ref_path_length_m, r.ape_rmse_m, r.final_error_m);
   s += buf;
-  std::snprintf(buf, sizeof buf, "KITTI              t_err %.4f %%   r_err %.4f deg/100m   (%d segments)\n",
+  std::snprintf(buf, sizeof buf,
+                "KITTI              t_err %.4f %%   r_err %.4f deg/100m   (%d segments)\n",
                 r.kitti.t_err_pct, r.kitti.r_err_deg_per_100m, r.kitti.segments);
   s += buf;
   s += "\n delta/len (m) | FoMo RTE %  segs | KITTI t_err %  r_err deg/100m  segs\n";
@@ -49,8 +56,8 @@ std::string format_eval_table(const eval::EvalResult& r, const eval::EvalOptions
     const double rte = i < r.rte.size() ? r.rte[i].rte_pct : NAN;
     const int rs = i < r.rte.size() ? r.rte[i].segments : 0;
     const auto k = i < r.kitti.per_length.size() ? r.kitti.per_length[i] : eval::KittiLength{};
-    std::snprintf(buf, sizeof buf, " %13.0f | %10.4f  %4d | %13.4f  %14.4f  %4d\n", d, rte, rs, k.t_err_pct,
-                  k.r_err_deg_per_100m, k.segments);
+    std::snprintf(buf, sizeof buf, " %13.0f | %10.4f  %4d | %13.4f  %14.4f  %4d\n", d, rte, rs,
+                  k.t_err_pct, k.r_err_deg_per_100m, k.segments);
     s += buf;
   }
   return s;

@@ -16,18 +16,21 @@ Runner add_run_command(CLI::App& app) {
     bool quiet = false;
   };
   auto a = std::make_shared<Args>();
-  auto* cmd = app.add_subcommand("run", "Run odometry on a FoMo session folder or on the simulator (streamed)");
+  auto* cmd = app.add_subcommand(
+      "run", "Run odometry on a FoMo session folder or on the simulator (streamed)");
   cmd->add_option("session", a->session, "FoMo session folder (navtech/, vectornav.csv, calib/)");
   cmd->add_option("--sim", a->sim, "stream a simulated scenario instead: red | orange | quarry")
       ->check(CLI::IsMember({"red", "orange", "quarry"}));
-  cmd->add_option("--season", a->season, "simulated season")->check(CLI::IsMember({"summer", "fall", "winter", "spring"}));
+  cmd->add_option("--season", a->season, "simulated season")
+      ->check(CLI::IsMember({"summer", "fall", "winter", "spring"}));
   cmd->add_option("--seed", a->seed, "simulator seed");
   cmd->add_option("--sim-config", a->sim_config, "scenario YAML for --sim");
   cmd->add_option("--duration", a->duration, "simulate only the first N seconds (0 = all)");
   cmd->add_option("--config", a->config, "odometry YAML on top of the method's defaults");
   std::string methods;
   for (const auto& m : all_method_names()) methods += (methods.empty() ? "" : " | ") + m;
-  cmd->add_option("--method", a->method, "method: " + methods)->check(CLI::IsMember(all_method_names()));
+  cmd->add_option("--method", a->method, "method: " + methods)
+      ->check(CLI::IsMember(all_method_names()));
   cmd->add_option("--out", a->out, "output folder")->required();
   cmd->add_flag("--quiet", a->quiet, "no progress bar, no config echo");
   return [a]() {
@@ -51,7 +54,9 @@ Runner add_run_command(CLI::App& app) {
       s = run_pipeline(src, opt, a->out);
     }
     std::printf("%s", format_summary(s).c_str());
-    std::printf("  wrote %s/{trajectory.tum,trajectory.kitti,diagnostics.csv,config.yaml,summary.json}\n", a->out.c_str());
+    std::printf(
+        "  wrote %s/{trajectory.tum,trajectory.kitti,diagnostics.csv,config.yaml,summary.json}\n",
+        a->out.c_str());
     if (!s.error.empty()) {
       std::fprintf(stderr, "tiro: error: %s\n", s.error.c_str());
       return 2;

@@ -16,14 +16,19 @@ Eigen::Isometry2d se2(double x, double y, double th) {
   T.translation() << x, y;
   return T;
 }
-double angle_of(const Eigen::Isometry2d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+double angle_of(const Eigen::Isometry2d& T) {
+  return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+}
 
 double robust(RobustKernel k, double r, double c) {
   const double a = std::abs(r);
   switch (k) {
-    case RobustKernel::kNone: return 1.0;
-    case RobustKernel::kHuber: return a <= c ? 1.0 : c / a;
-    case RobustKernel::kCauchy: return 1.0 / (1.0 + (a / c) * (a / c));
+    case RobustKernel::kNone:
+      return 1.0;
+    case RobustKernel::kHuber:
+      return a <= c ? 1.0 : c / a;
+    case RobustKernel::kCauchy:
+      return 1.0 / (1.0 + (a / c) * (a / c));
   }
   return 1.0;
 }
@@ -60,7 +65,8 @@ std::vector<CfearOdometry::Surface> CfearOdometry::surfaces(const std::vector<Ei
     m /= cnt;
     Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
     for (std::size_t j = 0; j < found; ++j)
-      if (d2[j] <= cfg.resolution_m * cfg.resolution_m) C += (pts[idx[j]] - m) * (pts[idx[j]] - m).transpose();
+      if (d2[j] <= cfg.resolution_m * cfg.resolution_m)
+        C += (pts[idx[j]] - m) * (pts[idx[j]] - m).transpose();
     C /= cnt;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
     const double lmin = std::max(1e-9, es.eigenvalues()(0)), lmax = es.eigenvalues()(1);
@@ -84,17 +90,20 @@ ScanResult CfearOdometry::add_scan(const PolarScan& scan) {
   pts.reserve(features.size());
   for (const auto& f : features) {
     const double tau = double(f.t_us - t0) * 1e-6;
-    pts.push_back(se2(velocity_.x() * tau, velocity_.y() * tau, velocity_.z() * tau) * f.p.head<2>());
+    pts.push_back(se2(velocity_.x() * tau, velocity_.y() * tau, velocity_.z() * tau) *
+                  f.p.head<2>());
   }
   const auto surf = surfaces(pts, cfg_);
   d.source_voxels = int(surf.size());
-  const Eigen::Isometry2d pred = pose_ * se2(velocity_.x() * dt, velocity_.y() * dt, velocity_.z() * dt);
+  const Eigen::Isometry2d pred =
+      pose_ * se2(velocity_.x() * dt, velocity_.y() * dt, velocity_.z() * dt);
   Eigen::Isometry2d est = pred;
   if (keyframes_.empty()) {
     d.status = ScanStatus::kNoSubmap;
   } else {
     std::vector<Surface> target;
-    for (const auto& k : keyframes_) target.insert(target.end(), k.world_surfaces.begin(), k.world_surfaces.end());
+    for (const auto& k : keyframes_)
+      target.insert(target.end(), k.world_surfaces.begin(), k.world_surfaces.end());
     std::vector<Eigen::Vector2d> tmeans;
     for (const auto& s : target) tmeans.push_back(s.mean);
     PointIndex2D index(tmeans);
@@ -135,7 +144,8 @@ ScanResult CfearOdometry::add_scan(const PolarScan& scan) {
       if (pairs < 10) break;
       Eigen::Vector3d step = -(H + 1e-6 * Eigen::Matrix3d::Identity()).ldlt().solve(g);
       // Trust region: associations change with the pose, so keep each step small.
-      const double scale = std::max({1.0, step.head<2>().norm() / 0.5, std::abs(step(2)) / deg2rad(2.0)});
+      const double scale =
+          std::max({1.0, step.head<2>().norm() / 0.5, std::abs(step(2)) / deg2rad(2.0)});
       step /= scale;
       x += step;
       d.icp_rmse_m = std::sqrt(cost / pairs);
@@ -154,12 +164,15 @@ ScanResult CfearOdometry::add_scan(const PolarScan& scan) {
     velocity_.setZero();  // do not compound a rejected prediction
   } else if (have_pose_ && dt > 0) {
     const Eigen::Isometry2d rel = pose_.inverse() * est;
-    velocity_ = Eigen::Vector3d(rel.translation().x() / dt, rel.translation().y() / dt, angle_of(rel) / dt);
+    velocity_ =
+        Eigen::Vector3d(rel.translation().x() / dt, rel.translation().y() / dt, angle_of(rel) / dt);
   }
   // Keyframe by distance or rotation from the last one.
-  const bool new_kf = keyframes_.empty() ||
-                      (keyframes_.back().pose.inverse() * est).translation().norm() > cfg_.keyframe_distance_m ||
-                      std::abs(angle_of(keyframes_.back().pose.inverse() * est)) > deg2rad(cfg_.keyframe_rotation_deg);
+  const bool new_kf =
+      keyframes_.empty() ||
+      (keyframes_.back().pose.inverse() * est).translation().norm() > cfg_.keyframe_distance_m ||
+      std::abs(angle_of(keyframes_.back().pose.inverse() * est)) >
+          deg2rad(cfg_.keyframe_rotation_deg);
   if (new_kf) {
     Keyframe k{est, {}};
     for (const auto& s : surf) k.world_surfaces.push_back({est * s.mean, est.linear() * s.normal});

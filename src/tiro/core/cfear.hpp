@@ -40,14 +40,15 @@ class CfearOdometry : public OdometryMethod {
     Eigen::Vector2d mean, normal;
   };
   /// Oriented surface points of a 2-D cloud (exposed for tests).
-  static std::vector<Surface> surfaces(const std::vector<Eigen::Vector2d>& pts, const CfearConfig& cfg);
+  static std::vector<Surface> surfaces(const std::vector<Eigen::Vector2d>& pts,
+                                       const CfearConfig& cfg);
 
  private:
   CfearConfig cfg_;
   std::vector<std::string> warnings_;
   bool have_pose_ = false;
   Eigen::Isometry2d pose_ = Eigen::Isometry2d::Identity();  ///< radar in the world
-  Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();       ///< body-frame (vx, vy, yaw rate)
+  Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();      ///< body-frame (vx, vy, yaw rate)
   std::int64_t t_prev_us_ = 0;
   struct Keyframe {
     Eigen::Isometry2d pose;

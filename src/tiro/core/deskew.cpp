@@ -5,10 +5,10 @@
 
 namespace tiro {
 
-std::vector<RadarPoint> deskew_points(const std::vector<RadarPoint>& points,
-                                      const std::function<Eigen::Matrix3d(std::int64_t)>& rotation_world_radar,
-                                      const Eigen::Vector3d& velocity_world, const DeskewConfig& cfg,
-                                      std::int64_t* t0_out) {
+std::vector<RadarPoint> deskew_points(
+    const std::vector<RadarPoint>& points,
+    const std::function<Eigen::Matrix3d(std::int64_t)>& rotation_world_radar,
+    const Eigen::Vector3d& velocity_world, const DeskewConfig& cfg, std::int64_t* t0_out) {
   std::int64_t t0 = std::numeric_limits<std::int64_t>::max();
   for (const auto& p : points) t0 = std::min(t0, p.t_us);
   if (t0_out) *t0_out = points.empty() ? 0 : t0;

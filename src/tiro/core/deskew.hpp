@@ -20,9 +20,10 @@ struct DeskewConfig {
 /// rotation_world_radar(t_us): orientation of the radar in the world at t.
 /// velocity_world_m_s: radar velocity in the world frame (used only with cfg.translation).
 /// Returns the points in the frame at t0 = min point time; t0 is written to *t0_us.
-std::vector<RadarPoint> deskew_points(const std::vector<RadarPoint>& points,
-                                      const std::function<Eigen::Matrix3d(std::int64_t)>& rotation_world_radar,
-                                      const Eigen::Vector3d& velocity_world_m_s, const DeskewConfig& cfg,
-                                      std::int64_t* t0_us = nullptr);
+std::vector<RadarPoint> deskew_points(
+    const std::vector<RadarPoint>& points,
+    const std::function<Eigen::Matrix3d(std::int64_t)>& rotation_world_radar,
+    const Eigen::Vector3d& velocity_world_m_s, const DeskewConfig& cfg,
+    std::int64_t* t0_us = nullptr);
 
 }  // namespace tiro

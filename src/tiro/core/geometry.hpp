@@ -11,7 +11,9 @@ inline double deg2rad(double d) { return d * std::numbers::pi / 180.0; }
 inline double rad2deg(double r) { return r * 180.0 / std::numbers::pi; }
 inline double wrap_angle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
-inline Eigen::Matrix3d rot_z(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+inline Eigen::Matrix3d rot_z(double yaw) {
+  return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
 
 /// Heading of a frame in the world: yaw of the world-frame direction of its x axis.
 inline double heading_of(const Eigen::Matrix3d& R_world_frame) {
@@ -32,7 +34,8 @@ inline Eigen::Vector3d roll_pitch_yaw(const Eigen::Matrix3d& R) {
 }
 
 inline Eigen::Matrix3d from_roll_pitch_yaw(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }

@@ -17,14 +17,18 @@ struct CloudAdaptor {
     return false;
   }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor,
-                                                   2, std::size_t>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>,
+                                        CloudAdaptor, 2, std::size_t>;
 
 double kernel_weight(RobustKernel k, double r, double c) {
   switch (k) {
-    case RobustKernel::kNone: return 1.0;
-    case RobustKernel::kHuber: return r <= c ? 1.0 : c / r;
-    case RobustKernel::kCauchy: return 1.0 / (1.0 + (r / c) * (r / c));
+    case RobustKernel::kNone:
+      return 1.0;
+    case RobustKernel::kHuber:
+      return r <= c ? 1.0 : c / r;
+    case RobustKernel::kCauchy:
+      return 1.0 / (1.0 + (r / c) * (r / c));
   }
   return 1.0;
 }
@@ -43,13 +47,15 @@ PointIndex2D::PointIndex2D(std::vector<Eigen::Vector2d> points)
     : points_(std::move(points)), tree_(std::make_unique<Tree>(points_)) {}
 PointIndex2D::~PointIndex2D() = default;
 
-std::size_t PointIndex2D::knn(const Eigen::Vector2d& q, std::size_t k, std::size_t* idx, double* d2) const {
+std::size_t PointIndex2D::knn(const Eigen::Vector2d& q, std::size_t k, std::size_t* idx,
+                              double* d2) const {
   if (points_.empty()) return 0;
   return tree_->index.knnSearch(q.data(), k, idx, d2);
 }
 
-IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source, const std::vector<double>& w_src,
-                          const PointIndex2D& target, const Eigen::Isometry2d& initial, const IcpConfig& cfg) {
+IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
+                          const std::vector<double>& w_src, const PointIndex2D& target,
+                          const Eigen::Isometry2d& initial, const IcpConfig& cfg) {
   IcpResult res;
   res.T_target_source = initial;
   const int k = std::clamp(cfg.knn, 1, 16);
@@ -63,7 +69,10 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source, const std:
     Eigen::Vector2d ms = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
     Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
     int pairs = 0;
-    struct Pair { Eigen::Vector2d s, t; double w; };
+    struct Pair {
+      Eigen::Vector2d s, t;
+      double w;
+    };
     static thread_local std::vector<Pair> buf;
     buf.clear();
     for (std::size_t i = 0; i < source.size(); ++i) {
@@ -116,7 +125,8 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source, const std:
   }
   const Eigen::Isometry2d corr = initial.inverse() * res.T_target_source;
   const double corr_angle = std::abs(std::atan2(corr.linear()(1, 0), corr.linear()(0, 0)));
-  if (corr.translation().norm() > cfg.max_correction_m || corr_angle > deg2rad(cfg.max_correction_deg)) {
+  if (corr.translation().norm() > cfg.max_correction_m ||
+      corr_angle > deg2rad(cfg.max_correction_deg)) {
     res.failure = "diverged: correction from the prior too large";
     res.T_target_source = initial;
     return res;

@@ -53,7 +53,8 @@ class PointIndex2D {
   PointIndex2D& operator=(const PointIndex2D&) = delete;
   const std::vector<Eigen::Vector2d>& points() const { return points_; }
   /// Up to k nearest; returns the count found.
-  std::size_t knn(const Eigen::Vector2d& q, std::size_t k, std::size_t* indices, double* sq_dists) const;
+  std::size_t knn(const Eigen::Vector2d& q, std::size_t k, std::size_t* indices,
+                  double* sq_dists) const;
 
  private:
   struct Tree;
@@ -67,11 +68,12 @@ struct IcpResult {
   bool converged = false;
   int iterations = 0;
   int correspondences = 0;
-  double rmse_m = 0;  ///< weighted RMS pair distance at the last iteration
+  double rmse_m = 0;    ///< weighted RMS pair distance at the last iteration
   std::string failure;  ///< empty on success
 };
 
-IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source, const std::vector<double>& source_weights,
-                          const PointIndex2D& target, const Eigen::Isometry2d& initial_guess, const IcpConfig& cfg);
+IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
+                          const std::vector<double>& source_weights, const PointIndex2D& target,
+                          const Eigen::Isometry2d& initial_guess, const IcpConfig& cfg);
 
 }  // namespace tiro

@@ -20,8 +20,10 @@ void MadgwickFilter::update(const Eigen::Vector3d& g, const Eigen::Vector3d& a_i
     const double _4q0 = 4 * q0, _4q1 = 4 * q1, _4q2 = 4 * q2, _8q1 = 8 * q1, _8q2 = 8 * q2;
     const double q0q0 = q0 * q0, q1q1 = q1 * q1, q2q2 = q2 * q2, q3q3 = q3 * q3;
     double s0 = _4q0 * q2q2 + _2q2 * ax + _4q0 * q1q1 - _2q1 * ay;
-    double s1 = _4q1 * q3q3 - _2q3 * ax + 4 * q0q0 * q1 - _2q0 * ay - _4q1 + _8q1 * q1q1 + _8q1 * q2q2 + _4q1 * az;
-    double s2 = 4 * q0q0 * q2 + _2q0 * ax + _4q2 * q3q3 - _2q3 * ay - _4q2 + _8q2 * q1q1 + _8q2 * q2q2 + _4q2 * az;
+    double s1 = _4q1 * q3q3 - _2q3 * ax + 4 * q0q0 * q1 - _2q0 * ay - _4q1 + _8q1 * q1q1 +
+                _8q1 * q2q2 + _4q1 * az;
+    double s2 = 4 * q0q0 * q2 + _2q0 * ax + _4q2 * q3q3 - _2q3 * ay - _4q2 + _8q2 * q1q1 +
+                _8q2 * q2q2 + _4q2 * az;
     double s3 = 4 * q1q1 * q3 - _2q1 * ax + 4 * q2q2 * q3 - _2q2 * ay;
     const double sn = std::sqrt(s0 * s0 + s1 * s1 + s2 * s2 + s3 * s3);
     if (sn > 0.0) {
@@ -50,11 +52,13 @@ Eigen::Quaterniond tilt_from_accel(const Eigen::Vector3d& accel) {
                             Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
 }
 
-StaticWindowEstimate estimate_static_window(const std::vector<ImuSample>& samples, double window_s) {
+StaticWindowEstimate estimate_static_window(const std::vector<ImuSample>& samples,
+                                            double window_s) {
   StaticWindowEstimate e;
   if (samples.empty()) return e;
   const std::int64_t end = samples.front().t_us + static_cast<std::int64_t>(window_s * 1e6);
-  Eigen::Vector3d sum_g = Eigen::Vector3d::Zero(), sum_gg = Eigen::Vector3d::Zero(), sum_a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sum_g = Eigen::Vector3d::Zero(), sum_gg = Eigen::Vector3d::Zero(),
+                  sum_a = Eigen::Vector3d::Zero();
   for (const auto& s : samples) {
     if (s.t_us > end && e.samples > 0) break;
     sum_g += s.gyro_rad_s;
@@ -64,7 +68,8 @@ StaticWindowEstimate estimate_static_window(const std::vector<ImuSample>& sample
   }
   e.gyro_bias_rad_s = sum_g / e.samples;
   e.mean_accel_m_s2 = sum_a / e.samples;
-  const Eigen::Vector3d var = sum_gg / e.samples - e.gyro_bias_rad_s.cwiseProduct(e.gyro_bias_rad_s);
+  const Eigen::Vector3d var =
+      sum_gg / e.samples - e.gyro_bias_rad_s.cwiseProduct(e.gyro_bias_rad_s);
   e.gyro_std_rad_s = std::sqrt(std::max(0.0, var.maxCoeff()));
   return e;
 }

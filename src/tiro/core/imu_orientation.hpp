@@ -42,7 +42,8 @@ StaticWindowEstimate estimate_static_window(const std::vector<ImuSample>& sample
 /// Stamped orientations with slerp lookup. Keeps a bounded history.
 class OrientationBuffer {
  public:
-  explicit OrientationBuffer(double history_s = 10.0) : history_us_(static_cast<std::int64_t>(history_s * 1e6)) {}
+  explicit OrientationBuffer(double history_s = 10.0)
+      : history_us_(static_cast<std::int64_t>(history_s * 1e6)) {}
   void push(std::int64_t t_us, const Eigen::Quaterniond& q);
   /// Slerp between the neighbours of t; clamps to the ends (callers feed IMU past each scan).
   std::optional<Eigen::Quaterniond> at(std::int64_t t_us) const;

@@ -10,7 +10,8 @@ std::vector<RadarPoint> extract_k_strongest(const PolarScan& scan, const KStrong
   if (scan.num_bins <= 0 || cfg.k <= 0) return out;
   const double res = scan.range_resolution_m, off = scan.range_offset_m;
   const int first = std::max(0, static_cast<int>(std::ceil((cfg.r_min_m - off) / res)));
-  const int last = std::min(scan.num_bins - 1, static_cast<int>(std::floor((cfg.r_max_m - off) / res)));
+  const int last =
+      std::min(scan.num_bins - 1, static_cast<int>(std::floor((cfg.r_max_m - off) / res)));
   out.reserve(scan.num_azimuths() * cfg.k);
   // Candidates packed as (intensity << 16 | (0xFFFF - bin)) so one integer sort orders by
   // intensity, then nearer bin first: deterministic on ties.
@@ -22,7 +23,9 @@ std::vector<RadarPoint> extract_k_strongest(const PolarScan& scan, const KStrong
     for (int b = first; b <= last; ++b) {
       const int v = row[b];
       if (v <= cfg.tau_raw) continue;
-      if (cfg.peaks_only && ((b > 0 && row[b - 1] > v) || (b + 1 < scan.num_bins && row[b + 1] >= v))) continue;
+      if (cfg.peaks_only &&
+          ((b > 0 && row[b - 1] > v) || (b + 1 < scan.num_bins && row[b + 1] >= v)))
+        continue;
       cand.push_back((std::uint32_t(v) << 16) | (0xFFFFu - std::uint32_t(b)));
     }
     const std::size_t keep = std::min<std::size_t>(cfg.k, cand.size());
@@ -31,7 +34,8 @@ std::vector<RadarPoint> extract_k_strongest(const PolarScan& scan, const KStrong
     for (std::size_t i = 0; i < keep; ++i) {
       const int b = 0xFFFF - static_cast<int>(cand[i] & 0xFFFFu);
       const double r = b * res + off;
-      out.push_back({Eigen::Vector3d(r * c, r * s, 0.0), scan.azimuth_t_us[a], float(cand[i] >> 16)});
+      out.push_back(
+          {Eigen::Vector3d(r * c, r * s, 0.0), scan.azimuth_t_us[a], float(cand[i] >> 16)});
     }
   }
   return out;

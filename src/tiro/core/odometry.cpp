@@ -17,17 +17,24 @@ double ms_since(Clock::time_point t0) {
 
 const char* to_string(ScanStatus s) {
   switch (s) {
-    case ScanStatus::kRegistered: return "registered";
-    case ScanStatus::kRegistrationFailed: return "registration_failed";
-    case ScanStatus::kNoSubmap: return "no_submap";
-    case ScanStatus::kImuNotReady: return "imu_not_ready";
-    case ScanStatus::kRegisteredFallback: return "registered_fallback";
+    case ScanStatus::kRegistered:
+      return "registered";
+    case ScanStatus::kRegistrationFailed:
+      return "registration_failed";
+    case ScanStatus::kNoSubmap:
+      return "no_submap";
+    case ScanStatus::kImuNotReady:
+      return "imu_not_ready";
+    case ScanStatus::kRegisteredFallback:
+      return "registered_fallback";
   }
   return "?";
 }
 
 Odometry::Odometry(OdometryConfig cfg)
-    : cfg_(std::move(cfg)), submaps_(cfg_.submaps, cfg_.icp.voxel_m), madgwick_(cfg_.imu.madgwick_beta) {
+    : cfg_(std::move(cfg)),
+      submaps_(cfg_.submaps, cfg_.icp.voxel_m),
+      madgwick_(cfg_.imu.madgwick_beta) {
   if (cfg_.imu.source == OrientationSource::kNone) imu_ready_ = true;
 }
 
@@ -46,14 +53,17 @@ void Odometry::initialise_imu() {
   const auto est = estimate_static_window(startup_, cfg_.imu.static_window_s);
   bias_ = cfg_.imu.static_window_s > 0 ? est.gyro_bias_rad_s : Eigen::Vector3d::Zero();
   if (cfg_.imu.static_window_s > 0 && est.gyro_std_rad_s > cfg_.imu.max_static_gyro_std_rad_s)
-    warnings_.push_back("static window does not look static: gyro std " + std::to_string(est.gyro_std_rad_s) +
+    warnings_.push_back("static window does not look static: gyro std " +
+                        std::to_string(est.gyro_std_rad_s) +
                         " rad/s; the gyro bias estimate is unreliable");
-  const Eigen::Vector3d a0 = cfg_.imu.static_window_s > 0 ? est.mean_accel_m_s2 : startup_.front().accel_m_s2;
+  const Eigen::Vector3d a0 =
+      cfg_.imu.static_window_s > 0 ? est.mean_accel_m_s2 : startup_.front().accel_m_s2;
   madgwick_.set_orientation(tilt_from_accel(a0));
   imu_ready_ = true;
   last_imu_us_ = startup_.front().t_us;
-  const Eigen::Quaterniond first =
-      cfg_.imu.source == OrientationSource::kMadgwick ? madgwick_.orientation() : Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond first = cfg_.imu.source == OrientationSource::kMadgwick
+                                       ? madgwick_.orientation()
+                                       : Eigen::Quaterniond::Identity();
   attitude_.push(last_imu_us_, first);
   for (std::size_t i = 1; i < startup_.size(); ++i) integrate(startup_[i]);
   startup_.clear();
@@ -71,7 +81,8 @@ void Odometry::integrate(const ImuSample& s) {
   } else {
     // RT&R-style single-axis assumption: the body z rate is taken as the world yaw rate.
     gyro_yaw_ += (cfg_.T_base_imu.linear() * w).z() * dt;
-    attitude_.push(s.t_us, Eigen::Quaterniond(Eigen::AngleAxisd(gyro_yaw_, Eigen::Vector3d::UnitZ())));
+    attitude_.push(s.t_us,
+                   Eigen::Quaterniond(Eigen::AngleAxisd(gyro_yaw_, Eigen::Vector3d::UnitZ())));
   }
 }
 
@@ -87,7 +98,8 @@ Eigen::Matrix3d Odometry::R_world_base_imu(std::int64_t t_us) const {
       return q ? q->toRotationMatrix() : Eigen::Matrix3d::Identity();
     }
     case OrientationSource::kNone: {
-      const Eigen::Matrix3d R_w_base = T_world_radar_.linear() * cfg_.T_base_radar.linear().transpose();
+      const Eigen::Matrix3d R_w_base =
+          T_world_radar_.linear() * cfg_.T_base_radar.linear().transpose();
       const double dt = have_pose_ ? double(t_us - t_prev_us_) * 1e-6 : 0.0;
       return rot_z(heading_of(R_w_base) + yaw_rate_ * dt);
     }
@@ -119,7 +131,8 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
       Eigen::Vector3d a = Eigen::Vector3d::Zero();
       for (const auto& s : startup_) a += s.accel_m_s2;
       if (cfg_.imu.source == OrientationSource::kMadgwick)
-        T_w_base.linear() = tilt_from_accel(a).toRotationMatrix() * cfg_.T_base_imu.linear().transpose();
+        T_w_base.linear() =
+            tilt_from_accel(a).toRotationMatrix() * cfg_.T_base_imu.linear().transpose();
     }
     out.pose = {t0_scan * 1e-6, T_w_base};
     d.ms_total = ms_since(t_start);
@@ -138,7 +151,8 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   Eigen::Isometry3d T_pred = Eigen::Isometry3d::Identity();
   T_pred.linear() = R_world_radar(t0);
   if (have_pose_) {
-    T_pred.translation() = T_world_radar_.translation() + velocity_world_ * (double(t0 - t_prev_us_) * 1e-6);
+    T_pred.translation() =
+        T_world_radar_.translation() + velocity_world_ * (double(t0 - t_prev_us_) * 1e-6);
   } else {
     T_pred.translation() = -(T_pred.linear() * T_radar_base.translation());  // body at the origin
   }
@@ -197,15 +211,19 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
       // vehicle's own plane (mean of the previous and current radar normals): a ground vehicle
       // moves along its chassis plane, which on a 28 deg slope is far from the submap's plane.
       Eigen::Isometry3d T_sub_scan = Eigen::Isometry3d::Identity();
-      const double yaw = std::atan2(icp.T_target_source.linear()(1, 0), icp.T_target_source.linear()(0, 0));
+      const double yaw =
+          std::atan2(icp.T_target_source.linear()(1, 0), icp.T_target_source.linear()(0, 0));
       T_sub_scan.linear() = rot_z(yaw) * R_tilt;
       const Eigen::Vector2d xy = icp.T_target_source.translation();
       double z = 0.0;
       if (have_pose_) {
         const Eigen::Isometry3d T_sub_prev = submap->T_world_anchor.inverse() * T_world_radar_;
-        const Eigen::Vector3d n = (T_sub_scan.linear().col(2) + T_sub_prev.linear().col(2)).normalized();
+        const Eigen::Vector3d n =
+            (T_sub_scan.linear().col(2) + T_sub_prev.linear().col(2)).normalized();
         const Eigen::Vector3d p = T_sub_prev.translation();
-        z = std::abs(n.z()) > 0.3 ? p.z() - (n.x() * (xy.x() - p.x()) + n.y() * (xy.y() - p.y())) / n.z() : 0.0;
+        z = std::abs(n.z()) > 0.3
+                ? p.z() - (n.x() * (xy.x() - p.x()) + n.y() * (xy.y() - p.y())) / n.z()
+                : 0.0;
       }
       T_sub_scan.translation() << xy, z;
       const Eigen::Isometry3d T_icp = submap->T_world_anchor * T_sub_scan;
@@ -231,7 +249,8 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
     } else if (dt > 0 && d.status != ScanStatus::kNoSubmap) {
       velocity_world_ = (T_est.translation() - T_world_radar_.translation()) / dt;
       if (cfg_.imu.source == OrientationSource::kNone)
-        yaw_rate_ = wrap_angle(heading_of(T_est.linear()) - heading_of(T_world_radar_.linear())) / dt;
+        yaw_rate_ =
+            wrap_angle(heading_of(T_est.linear()) - heading_of(T_world_radar_.linear())) / dt;
     }
   }
   std::vector<Eigen::Vector3d> merged;

@@ -79,7 +79,8 @@ struct ScanDiagnostics {
   int icp_iterations = 0, icp_correspondences = 0;
   double icp_rmse_m = 0;
   int matched_submap = -1, inserted_submap = -1, submaps = 0;
-  double ms_features = 0, ms_deskew = 0, ms_lookup = 0, ms_filter = 0, ms_icp = 0, ms_update = 0, ms_total = 0;
+  double ms_features = 0, ms_deskew = 0, ms_lookup = 0, ms_filter = 0, ms_icp = 0, ms_update = 0,
+         ms_total = 0;
 };
 
 struct ScanResult {
@@ -101,7 +102,8 @@ class Odometry : public OdometryMethod {
  private:
   void initialise_imu();
   void integrate(const ImuSample& s);
-  Eigen::Matrix3d R_world_base_imu(std::int64_t t_us) const;  ///< IMU attitude before yaw correction
+  Eigen::Matrix3d R_world_base_imu(
+      std::int64_t t_us) const;  ///< IMU attitude before yaw correction
   Eigen::Matrix3d R_world_radar(std::int64_t t_us) const;
 
   OdometryConfig cfg_;

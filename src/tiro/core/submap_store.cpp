@@ -14,7 +14,8 @@ const PointIndex2D& Submap::search_index() {
 
 bool SubmapStore::compatible(const Submap& s, const Eigen::Isometry3d& T, bool check_tilt) const {
   if ((s.T_world_anchor.translation() - T.translation()).norm() > cfg_.r_submap_m) return false;
-  return !check_tilt || tilt_between(s.T_world_anchor.linear(), T.linear()) < deg2rad(cfg_.theta_tilt_deg);
+  return !check_tilt ||
+         tilt_between(s.T_world_anchor.linear(), T.linear()) < deg2rad(cfg_.theta_tilt_deg);
 }
 
 Submap* SubmapStore::lookup(const Eigen::Isometry3d& T, bool check_tilt) {
@@ -31,7 +32,8 @@ Submap* SubmapStore::lookup(const Eigen::Isometry3d& T, bool check_tilt) {
   return best;
 }
 
-int SubmapStore::insert(Submap* matched, const Eigen::Isometry3d& T, const std::vector<Eigen::Vector3d>& pts) {
+int SubmapStore::insert(Submap* matched, const Eigen::Isometry3d& T,
+                        const std::vector<Eigen::Vector3d>& pts) {
   // Tilt is always checked here: a scan taken at a different tilt sees different geometry, so it
   // starts its own submap even in the nearest-submap ablation (which only changes the lookup).
   Submap* target = (matched && compatible(*matched, T, true)) ? matched : nullptr;
@@ -49,10 +51,11 @@ int SubmapStore::insert(Submap* matched, const Eigen::Isometry3d& T, const std::
   ++target->scans;
   const int id = target->id;
   while (static_cast<int>(submaps_.size()) > cfg_.max_submaps) {
-    auto far = std::max_element(submaps_.begin(), submaps_.end(), [&](const auto& a, const auto& b) {
-      return (a->T_world_anchor.translation() - T.translation()).squaredNorm() <
-             (b->T_world_anchor.translation() - T.translation()).squaredNorm();
-    });
+    auto far =
+        std::max_element(submaps_.begin(), submaps_.end(), [&](const auto& a, const auto& b) {
+          return (a->T_world_anchor.translation() - T.translation()).squaredNorm() <
+                 (b->T_world_anchor.translation() - T.translation()).squaredNorm();
+        });
     submaps_.erase(far);
   }
   return id;

@@ -43,7 +43,8 @@ class SubmapStore {
   /// Merges points (radar frame at T_world_radar) into `matched` when the pose is still within
   /// r_submap and theta_tilt of its anchor; otherwise starts a new submap there.
   /// Returns the id of the submap that received the scan.
-  int insert(Submap* matched, const Eigen::Isometry3d& T_world_radar, const std::vector<Eigen::Vector3d>& points_radar);
+  int insert(Submap* matched, const Eigen::Isometry3d& T_world_radar,
+             const std::vector<Eigen::Vector3d>& points_radar);
   std::size_t size() const { return submaps_.size(); }
   const SubmapConfig& config() const { return cfg_; }
 

@@ -32,7 +32,7 @@ struct WeightedPoints {
 };
 
 /// Weights every point and drops those with w < tau_tilt. Disabled: all kept with weight 1.
-WeightedPoints apply_tilt_filter(const std::vector<RadarPoint>& points, const Eigen::Matrix3d& R_submap_scan,
-                                 const TiltFilterConfig& cfg);
+WeightedPoints apply_tilt_filter(const std::vector<RadarPoint>& points,
+                                 const Eigen::Matrix3d& R_submap_scan, const TiltFilterConfig& cfg);
 
 }  // namespace tiro

@@ -26,15 +26,17 @@ struct PolarScan {
   const std::uint8_t* row(std::size_t a) const {
     return intensity.data() + a * static_cast<std::size_t>(num_bins);
   }
-  std::uint8_t* row(std::size_t a) { return intensity.data() + a * static_cast<std::size_t>(num_bins); }
+  std::uint8_t* row(std::size_t a) {
+    return intensity.data() + a * static_cast<std::size_t>(num_bins);
+  }
   double range_of_bin_m(int bin) const { return bin * range_resolution_m + range_offset_m; }
 };
 
 /// One IMU measurement in the IMU's own frame.
 struct ImuSample {
   std::int64_t t_us = 0;
-  Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();   ///< angular rate
-  Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();   ///< specific force (+g on z at rest)
+  Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();  ///< angular rate
+  Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();  ///< specific force (+g on z at rest)
 };
 
 /// A timestamped 6-DoF pose T_world_body.

@@ -18,7 +18,8 @@ struct Rigid {
 };
 
 // Umeyama (1991) without scale: maps est points onto ref points.
-Rigid umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& ref, std::size_t n) {
+Rigid umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& ref,
+              std::size_t n) {
   n = std::min({n, est.size(), ref.size()});
   Eigen::Vector3d mx = Eigen::Vector3d::Zero(), my = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
@@ -40,7 +41,8 @@ Rigid umeyama(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::
 }
 
 // fomo-sdk's Kabsch: both centred on their first point, rotation from the first int(0.25 N).
-Rigid kabsch_first_quarter(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& ref) {
+Rigid kabsch_first_quarter(const std::vector<Eigen::Vector3d>& est,
+                           const std::vector<Eigen::Vector3d>& ref) {
   const std::size_t n = static_cast<std::size_t>(0.25 * double(ref.size()));
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < n; ++i) H += (est[i] - est[0]) * (ref[i] - ref[0]).transpose();
@@ -92,21 +94,26 @@ Alignment parse_alignment(const std::string& name) {
   if (name == "kabsch") return Alignment::kKabsch;
   if (name == "start") return Alignment::kStart;
   if (name == "full") return Alignment::kFull;
-  throw std::invalid_argument("unknown alignment '" + name + "' (expected none, kabsch, start or full)");
+  throw std::invalid_argument("unknown alignment '" + name +
+                              "' (expected none, kabsch, start or full)");
 }
 
 std::string to_string(Alignment a) {
   switch (a) {
-    case Alignment::kNone: return "none";
-    case Alignment::kKabsch: return "kabsch";
-    case Alignment::kStart: return "start";
-    case Alignment::kFull: return "full";
+    case Alignment::kNone:
+      return "none";
+    case Alignment::kKabsch:
+      return "kabsch";
+    case Alignment::kStart:
+      return "start";
+    case Alignment::kFull:
+      return "full";
   }
   return "?";
 }
 
-Association associate(const std::vector<double>& ref_t, const std::vector<double>& est_t, double max_diff,
-                      double est_offset) {
+Association associate(const std::vector<double>& ref_t, const std::vector<double>& est_t,
+                      double max_diff, double est_offset) {
   Association a;
   const bool est_longer = est_t.size() > ref_t.size();
   const auto& shorter = est_longer ? ref_t : est_t;
@@ -129,8 +136,10 @@ Association associate(const std::vector<double>& ref_t, const std::vector<double
   return a;
 }
 
-double estimate_time_offset_s(const std::vector<double>& ref_t, const std::vector<Eigen::Vector3d>& ref_p,
-                              const std::vector<double>& est_t, const std::vector<Eigen::Vector3d>& est_p) {
+double estimate_time_offset_s(const std::vector<double>& ref_t,
+                              const std::vector<Eigen::Vector3d>& ref_p,
+                              const std::vector<double>& est_t,
+                              const std::vector<Eigen::Vector3d>& est_p) {
   constexpr int kSmoothing = 5;
   constexpr double kMovingSpeed = 0.5;  // m/s
   constexpr int kAssumedRateHz = 10;    // fomo-sdk assumes 10 Hz GNSS
@@ -145,8 +154,10 @@ double estimate_time_offset_s(const std::vector<double>& ref_t, const std::vecto
   };
   const long ir = first_moving(sr), ie = first_moving(se);
   const long ir0 = ir < 10 ? 0 : ir - 10, ie0 = ie < 10 ? 0 : ie - 10;
-  const std::vector<double> a(sr.begin() + ir0, sr.begin() + std::min<long>(sr.size(), ir + kWindow));
-  const std::vector<double> v(se.begin() + ie0, se.begin() + std::min<long>(se.size(), ie + kWindow));
+  const std::vector<double> a(sr.begin() + ir0,
+                              sr.begin() + std::min<long>(sr.size(), ir + kWindow));
+  const std::vector<double> v(se.begin() + ie0,
+                              se.begin() + std::min<long>(se.size(), ie + kWindow));
   const long na = a.size(), nv = v.size();
   // Full cross-correlation c[k] = sum_n a[n + k] v[n], k in [-(nv-1), na-1]; first maximum.
   double best = -std::numeric_limits<double>::infinity();
@@ -165,7 +176,8 @@ double estimate_time_offset_s(const std::vector<double>& ref_t, const std::vecto
   return static_cast<double>(lag + (ir0 - ie0)) / kAssumedRateHz;
 }
 
-std::vector<std::pair<int, int>> consecutive_pairs_by_path(const std::vector<Eigen::Vector3d>& p, double delta) {
+std::vector<std::pair<int, int>> consecutive_pairs_by_path(const std::vector<Eigen::Vector3d>& p,
+                                                           double delta) {
   std::vector<int> ids;
   double path = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -180,7 +192,8 @@ std::vector<std::pair<int, int>> consecutive_pairs_by_path(const std::vector<Eig
   return pairs;
 }
 
-KittiResult kitti_metric(const std::vector<Eigen::Isometry3d>& ref, const std::vector<Eigen::Isometry3d>& est,
+KittiResult kitti_metric(const std::vector<Eigen::Isometry3d>& ref,
+                         const std::vector<Eigen::Isometry3d>& est,
                          const std::vector<double>& lengths, int step, bool rotation_valid) {
   KittiResult out;
   const std::size_t n = std::min(ref.size(), est.size());
@@ -219,11 +232,13 @@ KittiResult kitti_metric(const std::vector<Eigen::Isometry3d>& ref, const std::v
     out.per_length.push_back(k);
   }
   out.t_err_pct = out.segments ? 100.0 * all_t / out.segments : kNaN;
-  out.r_err_deg_per_100m = out.segments && rotation_valid ? kDegPer100m * all_r / out.segments : kNaN;
+  out.r_err_deg_per_100m =
+      out.segments && rotation_valid ? kDegPer100m * all_r / out.segments : kNaN;
   return out;
 }
 
-EvalResult evaluate(const Trajectory& reference, const Trajectory& estimate, const EvalOptions& opt) {
+EvalResult evaluate(const Trajectory& reference, const Trajectory& estimate,
+                    const EvalOptions& opt) {
   if (reference.empty() || estimate.empty()) throw std::invalid_argument("empty trajectory");
   Trajectory ref = reference, est = estimate;
   if (opt.planar) {
@@ -249,8 +264,8 @@ EvalResult evaluate(const Trajectory& reference, const Trajectory& estimate, con
   };
   Association assoc = do_associate(0.0);
   if (assoc.ref_index.empty())
-    throw std::invalid_argument("no estimate stamp is within " + std::to_string(opt.max_time_diff_s) +
-                                " s of a reference stamp");
+    throw std::invalid_argument("no estimate stamp is within " +
+                                std::to_string(opt.max_time_diff_s) + " s of a reference stamp");
   if (opt.estimate_time_offset && !opt.associate_by_index) {
     std::vector<double> rt, et;
     std::vector<Eigen::Vector3d> rp, ep;
@@ -262,7 +277,8 @@ EvalResult evaluate(const Trajectory& reference, const Trajectory& estimate, con
     }
     r.time_shift_s = estimate_time_offset_s(rt, rp, et, ep);
     assoc = do_associate(r.time_shift_s);
-    if (assoc.ref_index.empty()) throw std::invalid_argument("no association left after the time shift");
+    if (assoc.ref_index.empty())
+      throw std::invalid_argument("no association left after the time shift");
   }
   const std::size_t n = assoc.ref_index.size();
   r.n_associated = static_cast<int>(n);
@@ -319,7 +335,8 @@ EvalResult evaluate(const Trajectory& reference, const Trajectory& estimate, con
   // Position-only ground truth: compare relative positions in the world frame, as FoMo does.
   if (!r.ref_has_orientation)
     for (std::size_t k = 0; k < n; ++k) est_T[k].linear().setIdentity();
-  r.kitti = kitti_metric(ref_T, est_T, opt.kitti_lengths_m, opt.kitti_step_frames, r.ref_has_orientation);
+  r.kitti =
+      kitti_metric(ref_T, est_T, opt.kitti_lengths_m, opt.kitti_step_frames, r.ref_has_orientation);
   r.ref_positions = std::move(rp);
   r.est_positions = std::move(ep);
   return r;

@@ -40,8 +40,10 @@ Association associate(const std::vector<double>& ref_t_s, const std::vector<doub
 
 /// fomo-sdk's time-offset step on associated stamps/positions; returns the shift in seconds to
 /// add to the estimate's stamps (assumes 10 Hz, as fomo-sdk does).
-double estimate_time_offset_s(const std::vector<double>& ref_t, const std::vector<Eigen::Vector3d>& ref_p,
-                              const std::vector<double>& est_t, const std::vector<Eigen::Vector3d>& est_p);
+double estimate_time_offset_s(const std::vector<double>& ref_t,
+                              const std::vector<Eigen::Vector3d>& ref_p,
+                              const std::vector<double>& est_t,
+                              const std::vector<Eigen::Vector3d>& est_p);
 
 struct RteResult {
   double delta_m = 0;
@@ -80,15 +82,19 @@ struct EvalResult {
 };
 
 /// Throws std::invalid_argument when the trajectories cannot be associated at all.
-EvalResult evaluate(const Trajectory& reference, const Trajectory& estimate, const EvalOptions& options);
+EvalResult evaluate(const Trajectory& reference, const Trajectory& estimate,
+                    const EvalOptions& options);
 
 /// Evo RPE pairs (all_pairs = False): the path length on `positions` accumulates from index 0;
-/// each time it reaches delta an id is kept and the accumulator restarts; pairs are consecutive ids.
-std::vector<std::pair<int, int>> consecutive_pairs_by_path(const std::vector<Eigen::Vector3d>& positions,
-                                                           double delta_m);
+/// each time it reaches delta an id is kept and the accumulator restarts; pairs are consecutive
+/// ids.
+std::vector<std::pair<int, int>> consecutive_pairs_by_path(
+    const std::vector<Eigen::Vector3d>& positions, double delta_m);
 
 /// KITTI devkit metric on index-associated poses.
-KittiResult kitti_metric(const std::vector<Eigen::Isometry3d>& ref, const std::vector<Eigen::Isometry3d>& est,
-                         const std::vector<double>& lengths_m, int step_frames, bool rotation_valid);
+KittiResult kitti_metric(const std::vector<Eigen::Isometry3d>& ref,
+                         const std::vector<Eigen::Isometry3d>& est,
+                         const std::vector<double>& lengths_m, int step_frames,
+                         bool rotation_valid);
 
 }  // namespace tiro::eval

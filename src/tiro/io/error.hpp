@@ -16,7 +16,8 @@ class InputError : public std::runtime_error {
 
  private:
   static std::string format(const std::string& file, const std::string& message, int line) {
-    return line > 0 ? file + " line " + std::to_string(line) + ": " + message : file + ": " + message;
+    return line > 0 ? file + " line " + std::to_string(line) + ": " + message
+                    : file + ": " + message;
   }
   std::string file_;
   int line_;

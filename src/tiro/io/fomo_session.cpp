@@ -30,7 +30,8 @@ FomoSessionReader::FomoSessionReader(const std::string& dir, PolarLayout layout)
   std::sort(scans_.begin(), scans_.end());
   for (std::size_t i = 1; i < scans_.size(); ++i)
     if (scans_[i].first == scans_[i - 1].first)
-      throw InputError(scans_[i].second, "duplicate scan timestamp (also " + scans_[i - 1].second + ")");
+      throw InputError(scans_[i].second,
+                       "duplicate scan timestamp (also " + scans_[i - 1].second + ")");
   if (layout_.expected_bins == 0) {
     // Fix the width from the first scan's IHDR so later scans are checked against it.
     const auto head = read_file_bytes(scans_[0].second);
@@ -71,11 +72,13 @@ FrameTree FomoSessionReader::read_calibration() const {
   fs::path p = fs::path(root_) / "calib" / "transforms.json";
   if (!fs::exists(p)) p = fs::path(root_) / "transforms.json";
   if (!fs::exists(p))
-    throw InputError((fs::path(root_) / "calib" / "transforms.json").string(), "missing calibration");
+    throw InputError((fs::path(root_) / "calib" / "transforms.json").string(),
+                     "missing calibration");
   return read_transforms_json(p.string());
 }
 
-FomoSessionWriter::FomoSessionWriter(const std::string& dir, int level) : root_(dir), level_(level) {
+FomoSessionWriter::FomoSessionWriter(const std::string& dir, int level)
+    : root_(dir), level_(level) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "navtech", ec);
   fs::create_directories(fs::path(dir) / "calib", ec);
@@ -84,11 +87,12 @@ FomoSessionWriter::FomoSessionWriter(const std::string& dir, int level) : root_(
 }
 
 void FomoSessionWriter::write_scan(const PolarScan& scan) const {
-  write_polar_png((fs::path(root_) / "navtech" / (std::to_string(scan.t_us) + ".png")).string(), scan,
-                  level_);
+  write_polar_png((fs::path(root_) / "navtech" / (std::to_string(scan.t_us) + ".png")).string(),
+                  scan, level_);
 }
 
-void FomoSessionWriter::write_imu(const std::vector<ImuSample>& s, const std::string& sensor) const {
+void FomoSessionWriter::write_imu(const std::vector<ImuSample>& s,
+                                  const std::string& sensor) const {
   write_imu_csv((fs::path(root_) / (sensor + ".csv")).string(), s);
 }
 

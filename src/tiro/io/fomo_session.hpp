@@ -49,7 +49,8 @@ class FomoSessionWriter {
   explicit FomoSessionWriter(const std::string& session_dir, int png_compression_level = 3);
   const std::string& root() const { return root_; }
   void write_scan(const PolarScan& scan) const;  ///< navtech/<scan.t_us>.png
-  void write_imu(const std::vector<ImuSample>& samples, const std::string& sensor = "vectornav") const;
+  void write_imu(const std::vector<ImuSample>& samples,
+                 const std::string& sensor = "vectornav") const;
   /// gt.txt as FoMo has it: positions with identity orientation.
   void write_ground_truth(const Trajectory& trajectory) const;
   void write_calibration(const FrameTree& tree) const;

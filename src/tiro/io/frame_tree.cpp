@@ -57,7 +57,8 @@ FrameTree read_transforms_json(const std::string& path) {
       const auto& o = e.at("orientation");
       Eigen::Quaterniond q(o.at("w").get<double>(), o.at("x").get<double>(),
                            o.at("y").get<double>(), o.at("z").get<double>());
-      if (q.norm() < 1e-6) throw InputError(path, "entry " + std::to_string(i) + ": zero quaternion");
+      if (q.norm() < 1e-6)
+        throw InputError(path, "entry " + std::to_string(i) + ": zero quaternion");
       t.T_from_to = Eigen::Translation3d(p.at("x").get<double>(), p.at("y").get<double>(),
                                          p.at("z").get<double>()) *
                     q.normalized();

@@ -3,11 +3,10 @@
 // connected frames by walking the tree.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace tiro::io {
 

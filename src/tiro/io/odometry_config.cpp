@@ -3,7 +3,8 @@
 namespace tiro::io {
 
 std::vector<std::string> odometry_method_names() {
-  return {"tiro", "tiro-no-tilt-filter", "tiro-nearest-submap", "tiro-no-deskew", "tiro-trans-deskew", "radar-only",
+  return {"tiro",           "tiro-no-tilt-filter", "tiro-nearest-submap",
+          "tiro-no-deskew", "tiro-trans-deskew",   "radar-only",
           "gyro-prior"};
 }
 
@@ -36,12 +37,14 @@ OdometryConfig odometry_preset(const std::string& m) {
 }
 
 void load_odometry_config(const std::string& path, OdometryConfig& cfg) {
-  load_yaml_config(path, cfg, [](OdometryConfig& c, YamlLoader& v) { visit_odometry_config(c, v); });
+  load_yaml_config(path, cfg,
+                   [](OdometryConfig& c, YamlLoader& v) { visit_odometry_config(c, v); });
   validate(cfg);
 }
 
 std::string odometry_config_yaml(const OdometryConfig& cfg) {
-  return dump_yaml_config(cfg, [](OdometryConfig& c, YamlDumper& v) { visit_odometry_config(c, v); });
+  return dump_yaml_config(cfg,
+                          [](OdometryConfig& c, YamlDumper& v) { visit_odometry_config(c, v); });
 }
 
 void load_cfear_config(const std::string& path, CfearConfig& cfg) {
@@ -57,12 +60,14 @@ void validate(const OdometryConfig& c) {
     if (!ok) throw ConfigError("invalid configuration: " + what);
   };
   req(c.features.k >= 1 && c.features.k <= 1000, "features.k must be in 1..1000");
-  req(c.features.r_min_m >= 0 && c.features.r_max_m > c.features.r_min_m, "features: need 0 <= r_min_m < r_max_m");
+  req(c.features.r_min_m >= 0 && c.features.r_max_m > c.features.r_min_m,
+      "features: need 0 <= r_min_m < r_max_m");
   req(c.features.tau_raw >= 0 && c.features.tau_raw <= 255, "features.tau_raw must be in 0..255");
   req(c.imu.static_window_s >= 0, "imu.static_window_s must be >= 0");
   req(c.imu.madgwick_beta >= 0 && c.imu.madgwick_beta <= 10, "imu.madgwick_beta must be in 0..10");
   req(c.tilt_filter.gamma_m > 0, "tilt_filter.gamma_m must be > 0");
-  req(c.tilt_filter.tau_tilt > 0 && c.tilt_filter.tau_tilt <= 1, "tilt_filter.tau_tilt must be in (0, 1]");
+  req(c.tilt_filter.tau_tilt > 0 && c.tilt_filter.tau_tilt <= 1,
+      "tilt_filter.tau_tilt must be in (0, 1]");
   req(c.submaps.r_submap_m > 0, "submaps.r_submap_m must be > 0");
   req(c.submaps.theta_tilt_deg > 0, "submaps.theta_tilt_deg must be > 0");
   req(c.submaps.max_submaps >= 1, "submaps.max_submaps must be >= 1");
@@ -73,8 +78,8 @@ void validate(const OdometryConfig& c) {
   req(c.icp.max_iterations >= 1, "registration.max_iterations must be >= 1");
 }
 
-void set_extrinsics(OdometryConfig& cfg, const FrameTree& tree, const std::string& radar, const std::string& imu,
-                    const std::string& base) {
+void set_extrinsics(OdometryConfig& cfg, const FrameTree& tree, const std::string& radar,
+                    const std::string& imu, const std::string& base) {
   try {
     cfg.T_base_radar = tree.lookup(base, radar);
     if (tree.has_frame(imu)) cfg.T_base_imu = tree.lookup(base, imu);

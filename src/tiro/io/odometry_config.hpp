@@ -45,15 +45,17 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("tilt_proximity", c.submaps.tilt_proximity);
     s.field("max_submaps", c.submaps.max_submaps);
     s.field_enum("on_no_submap", c.on_no_submap,
-                 EnumNames<NoSubmapPolicy>{{"reset_velocity", NoSubmapPolicy::kResetVelocity},
-                                           {"nearest_with_tilt_filter", NoSubmapPolicy::kNearestWithTiltFilter}});
+                 EnumNames<NoSubmapPolicy>{
+                     {"reset_velocity", NoSubmapPolicy::kResetVelocity},
+                     {"nearest_with_tilt_filter", NoSubmapPolicy::kNearestWithTiltFilter}});
   });
   v.section("registration", [&](auto& s) {
     s.field("voxel_m", c.icp.voxel_m);
     s.field("knn", c.icp.knn);
     s.field("max_correspondence_m", c.icp.max_correspondence_m);
     s.field_enum("kernel", c.icp.kernel,
-                 EnumNames<RobustKernel>{{"none", RobustKernel::kNone}, {"huber", RobustKernel::kHuber},
+                 EnumNames<RobustKernel>{{"none", RobustKernel::kNone},
+                                         {"huber", RobustKernel::kHuber},
                                          {"cauchy", RobustKernel::kCauchy}});
     s.field("kernel_scale_m", c.icp.kernel_scale_m);
     s.field("prior_weight", c.icp.prior_weight);
@@ -79,7 +81,8 @@ void visit_cfear_config(CfearConfig& c, V& v) {
     s.field("keyframe_distance_m", c.keyframe_distance_m);
     s.field("keyframe_rotation_deg", c.keyframe_rotation_deg);
     s.field_enum("kernel", c.kernel,
-                 EnumNames<RobustKernel>{{"none", RobustKernel::kNone}, {"huber", RobustKernel::kHuber},
+                 EnumNames<RobustKernel>{{"none", RobustKernel::kNone},
+                                         {"huber", RobustKernel::kHuber},
                                          {"cauchy", RobustKernel::kCauchy}});
     s.field("kernel_scale_m", c.kernel_scale_m);
     s.field("max_iterations", c.max_iterations);
@@ -98,7 +101,9 @@ std::string odometry_config_yaml(const OdometryConfig& cfg);
 /// Checks ranges; throws ConfigError naming the key.
 void validate(const OdometryConfig& cfg);
 /// Extrinsics from the frame tree: base_link -> navtech and base_link -> vectornav.
-void set_extrinsics(OdometryConfig& cfg, const FrameTree& tree, const std::string& radar_frame = "navtech",
-                    const std::string& imu_frame = "vectornav", const std::string& base_frame = "base_link");
+void set_extrinsics(OdometryConfig& cfg, const FrameTree& tree,
+                    const std::string& radar_frame = "navtech",
+                    const std::string& imu_frame = "vectornav",
+                    const std::string& base_frame = "base_link");
 
 }  // namespace tiro::io

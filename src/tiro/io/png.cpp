@@ -61,8 +61,8 @@ void unfilter_rows(std::uint8_t* raw, int width, int height, const std::string& 
         break;
       }
       default:
-        throw InputError(name, "corrupt PNG: row " + std::to_string(y) + " has unknown filter type " +
-                                   std::to_string(filter));
+        throw InputError(name, "corrupt PNG: row " + std::to_string(y) +
+                                   " has unknown filter type " + std::to_string(filter));
     }
   }
 }

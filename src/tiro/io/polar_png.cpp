@@ -47,8 +47,9 @@ PolarScan polar_scan_from_image(GrayImage img, const PolarLayout& layout, const 
   scan.row_flag.resize(rows);
   const int zero_bins =
       layout.zero_below_m > 0
-          ? std::min(bins, static_cast<int>(std::ceil((layout.zero_below_m - layout.range_offset_m) /
-                                                      layout.range_resolution_m)))
+          ? std::min(bins,
+                     static_cast<int>(std::ceil((layout.zero_below_m - layout.range_offset_m) /
+                                                layout.range_resolution_m)))
           : 0;
   for (std::size_t a = 0; a < rows; ++a) {
     const std::uint8_t* r = &img.pixels[a * img.width];
@@ -61,7 +62,8 @@ PolarScan polar_scan_from_image(GrayImage img, const PolarLayout& layout, const 
     scan.azimuth_t_us[a] = static_cast<std::int64_t>(t);
     if (enc >= layout.encoder_per_rev)
       throw InputError(name, "row " + std::to_string(a) + ": encoder count " + std::to_string(enc) +
-                                 " >= " + std::to_string(layout.encoder_per_rev) + " per revolution");
+                                 " >= " + std::to_string(layout.encoder_per_rev) +
+                                 " per revolution");
     if (a > 0 && scan.azimuth_t_us[a] <= scan.azimuth_t_us[a - 1])
       throw InputError(name, "row " + std::to_string(a) + ": azimuth timestamp " +
                                  std::to_string(t) + " is not after the previous row's (" +

@@ -17,7 +17,7 @@ struct PolarLayout {
   double range_offset_m = 0.0;         ///< FoMo states 0; Boreas subtracts 0.31 m
   double zero_below_m = 0.0;           ///< Boreas zeroes returns closer than 2.5 m
   int encoder_per_rev = 5600;
-  int expected_bins = 0;               ///< 0 accepts any width; otherwise width must be 11 + this
+  int expected_bins = 0;                 ///< 0 accepts any width; otherwise width must be 11 + this
   bool stamp_is_middle_azimuth = false;  ///< Boreas names files by the middle azimuth's time
 };
 
@@ -29,7 +29,8 @@ PolarLayout boreas_layout(std::int64_t scan_t_us);
 /// Interprets a decoded PNG as a polar scan. Throws InputError (naming `name`) on a width that
 /// leaves no bins or mismatches layout.expected_bins, encoder counts >= encoder_per_rev, or row
 /// timestamps that are not strictly increasing.
-PolarScan polar_scan_from_image(GrayImage image, const PolarLayout& layout, const std::string& name);
+PolarScan polar_scan_from_image(GrayImage image, const PolarLayout& layout,
+                                const std::string& name);
 PolarScan read_polar_png(const std::string& path, const PolarLayout& layout);
 
 /// Inverse of polar_scan_from_image (the row flag byte is written as stored in the scan).

@@ -71,10 +71,9 @@ std::vector<NumericRow> read_numeric_table(const std::string& path, const TableF
       if (!f.empty() && f.front() == '+') ++first;
       const auto [ptr, ec] = std::from_chars(first, f.data() + f.size(), v);
       if (f.empty() || ec != std::errc() || ptr != f.data() + f.size())
-        throw InputError(path,
-                         "column " + std::to_string(c + 1) + ": '" + std::string(f) +
-                             "' is not a number",
-                         line_no);
+        throw InputError(
+            path, "column " + std::to_string(c + 1) + ": '" + std::string(f) + "' is not a number",
+            line_no);
       if (!std::isfinite(v))
         throw InputError(path, "column " + std::to_string(c + 1) + ": value is NaN or infinite",
                          line_no);
@@ -88,12 +87,13 @@ std::vector<NumericRow> read_numeric_table(const std::string& path, const TableF
 void require_increasing_time(const std::string& path, const std::vector<NumericRow>& rows) {
   for (std::size_t i = 1; i < rows.size(); ++i) {
     if (rows[i].values[0] == rows[i - 1].values[0])
-      throw InputError(path, "duplicate timestamp (same as line " +
-                                 std::to_string(rows[i - 1].line) + ")",
-                       rows[i].line);
+      throw InputError(
+          path, "duplicate timestamp (same as line " + std::to_string(rows[i - 1].line) + ")",
+          rows[i].line);
     if (rows[i].values[0] < rows[i - 1].values[0])
-      throw InputError(path, "timestamp goes backwards (unsorted; previous line " +
-                                 std::to_string(rows[i - 1].line) + ")",
+      throw InputError(path,
+                       "timestamp goes backwards (unsorted; previous line " +
+                           std::to_string(rows[i - 1].line) + ")",
                        rows[i].line);
   }
 }

@@ -12,9 +12,9 @@ struct NumericRow {
 };
 
 struct TableFormat {
-  char delimiter = ',';       ///< ',' for CSV; ' ' splits on any run of spaces/tabs
-  int columns = 0;            ///< required number of columns on every data line
-  bool header = false;        ///< first non-empty line is a header and is skipped
+  char delimiter = ',';        ///< ',' for CSV; ' ' splits on any run of spaces/tabs
+  int columns = 0;             ///< required number of columns on every data line
+  bool header = false;         ///< first non-empty line is a header and is skipped
   bool allow_comments = true;  ///< lines starting with '#' are skipped
 };
 

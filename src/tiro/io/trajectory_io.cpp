@@ -9,8 +9,8 @@
 namespace tiro::io {
 namespace {
 
-Eigen::Isometry3d pose_from_3x4(const std::vector<double>& v, std::size_t first, const std::string& path,
-                                int line) {
+Eigen::Isometry3d pose_from_3x4(const std::vector<double>& v, std::size_t first,
+                                const std::string& path, int line) {
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c) m(r, c) = v[first + r * 4 + c];

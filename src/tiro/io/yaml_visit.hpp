@@ -21,7 +21,8 @@ class YamlLoader {
   YamlLoader(YAML::Node node, std::string file, std::string prefix = "")
       : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)) {
     if (node_ && !node_.IsNull() && !node_.IsMap())
-      throw ConfigError(file_ + ": '" + (prefix_.empty() ? std::string("<root>") : prefix_) + "' must be a mapping");
+      throw ConfigError(file_ + ": '" + (prefix_.empty() ? std::string("<root>") : prefix_) +
+                        "' must be a mapping");
   }
   template <typename T>
   void field(const char* key, T& value) {
@@ -29,7 +30,8 @@ class YamlLoader {
     try {
       value = node_[key].as<T>();
     } catch (const YAML::Exception&) {
-      throw ConfigError(file_ + ": key '" + path(key) + "' has an invalid value '" + scalar(key) + "'");
+      throw ConfigError(file_ + ": key '" + path(key) + "' has an invalid value '" + scalar(key) +
+                        "'");
     }
   }
   template <typename E>
@@ -43,7 +45,8 @@ class YamlLoader {
       }
     std::string options;
     for (const auto& [n, e] : names) options += (options.empty() ? "" : ", ") + std::string(n);
-    throw ConfigError(file_ + ": key '" + path(key) + "' is '" + s + "', expected one of: " + options);
+    throw ConfigError(file_ + ": key '" + path(key) + "' is '" + s +
+                      "', expected one of: " + options);
   }
   template <typename F>
   void section(const char* key, F&& body) {

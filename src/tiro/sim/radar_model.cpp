@@ -35,33 +35,38 @@ RadarRenderer::RadarRenderer(const World& world, RadarModelConfig cfg, std::uint
   speckle_bank_.resize(1 << 16);
   for (auto& v : speckle_bank_) v = float(E(rng));
   if (cfg_.elevation_offsets_deg.size() > 1)
-    elevation_step_rad_ = std::abs(cfg_.elevation_offsets_deg[1] - cfg_.elevation_offsets_deg[0]) * kPi / 180;
+    elevation_step_rad_ =
+        std::abs(cfg_.elevation_offsets_deg[1] - cfg_.elevation_offsets_deg[0]) * kPi / 180;
   floor_.resize(cfg_.bins);
   for (int b = 0; b < cfg_.bins; ++b) {
     const double r = b * cfg_.bin_m;
-    floor_[b] = float(std::max(cfg_.noise_floor_min_counts, cfg_.noise_floor_counts - cfg_.noise_floor_slope_per_m * r) +
+    floor_[b] = float(std::max(cfg_.noise_floor_min_counts,
+                               cfg_.noise_floor_counts - cfg_.noise_floor_slope_per_m * r) +
                       cfg_.leakage_counts * std::exp(-r / cfg_.leakage_range_m));
   }
   const double side = std::pow(10.0, cfg_.sidelobe_db / 10.0);
   kernel_.resize(2 * cfg_.sidelobe_bins + 1);
   for (int i = -cfg_.sidelobe_bins; i <= cfg_.sidelobe_bins; ++i) {
     const double main = std::exp(-0.5 * i * i / (cfg_.spread_sigma_bins * cfg_.spread_sigma_bins));
-    kernel_[i + cfg_.sidelobe_bins] = float(main + side * std::exp(-std::abs(i) / (0.4 * cfg_.sidelobe_bins)));
+    kernel_[i + cfg_.sidelobe_bins] =
+        float(main + side * std::exp(-std::abs(i) / (0.4 * cfg_.sidelobe_bins)));
   }
   // Beam pattern: two-way Gaussian gains (power), horizontal rays spread over the beam width.
   const double sv = cfg_.vertical_hpbw_deg / 2.3548, sh = cfg_.horizontal_beam_deg / 2.3548;
   for (int h = 0; h < cfg_.horizontal_rays; ++h) {
     const double az = cfg_.horizontal_rays == 1 ? 0.0
-                                                : (-0.5 + double(h) / (cfg_.horizontal_rays - 1)) * cfg_.horizontal_beam_deg * 0.7;
+                                                : (-0.5 + double(h) / (cfg_.horizontal_rays - 1)) *
+                                                      cfg_.horizontal_beam_deg * 0.7;
     for (double e : cfg_.elevation_offsets_deg) {
-      const double g = std::exp(-0.5 * (e * e) / (sv * sv)) * std::exp(-0.5 * (az * az) / (sh * sh));
+      const double g =
+          std::exp(-0.5 * (e * e) / (sv * sv)) * std::exp(-0.5 * (az * az) / (sh * sh));
       rays_.push_back({az * kPi / 180, e * kPi / 180, g * g / cfg_.horizontal_rays});
     }
   }
 }
 
-PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& T_base_radar, double t_start_s,
-                                std::int64_t t0_us, std::uint64_t index) const {
+PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& T_base_radar,
+                                double t_start_s, std::int64_t t0_us, std::uint64_t index) const {
   std::mt19937_64 rng(seed_ * 0x9E3779B97F4A7C15ULL + index * 2654435761ULL + 5);
   std::uniform_real_distribution<double> U(0, 1);
   std::exponential_distribution<double> speckle(1.0);
@@ -78,7 +83,8 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
   const int enc_step = cfg_.encoder_per_rev / A;
   const int enc_offset = int(U(rng) * enc_step);  // start offset varies from scan to scan
   const double row_dt = 1.0 / (cfg_.rotation_hz * A);
-  const int sim_bins = std::min(cfg_.bins, int(cfg_.simulated_range_m / cfg_.bin_m) + cfg_.sidelobe_bins + 1);
+  const int sim_bins =
+      std::min(cfg_.bins, int(cfg_.simulated_range_m / cfg_.bin_m) + cfg_.sidelobe_bins + 1);
   std::vector<float> power(sim_bins + 2 * cfg_.sidelobe_bins + 2);
   std::vector<RayHit> hits;
   const double to_counts = 10.0 / cfg_.db_per_count;
@@ -88,7 +94,8 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
   std::int64_t prev_t = std::numeric_limits<std::int64_t>::min();
   for (int a = 0; a < A; ++a) {
     const double t = t_start_s + a * row_dt;
-    std::int64_t tu = t0_us + std::llround((t + (U(rng) - 0.5) * 2e-6 * cfg_.timestamp_jitter_us) * 1e6);
+    std::int64_t tu =
+        t0_us + std::llround((t + (U(rng) - 0.5) * 2e-6 * cfg_.timestamp_jitter_us) * 1e6);
     if (tu <= prev_t) tu = prev_t + 1;
     prev_t = tu;
     scan.azimuth_t_us[a] = tu;
@@ -98,13 +105,15 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
     scan.azimuth_rad[a] = az;
     const Eigen::Isometry3d T_w_r = gt.at(t) * T_base_radar;
     Eigen::Vector3d v_w = Eigen::Vector3d::Zero();
-    if (cfg_.doppler_shift) v_w = (gt.at(t + 0.01).translation() - gt.at(t - 0.01).translation()) / 0.02;
+    if (cfg_.doppler_shift)
+      v_w = (gt.at(t + 0.01).translation() - gt.at(t - 0.01).translation()) / 0.02;
     std::fill(power.begin(), power.end(), 0.f);
     int lo = int(power.size()), hi = -1;
     for (const Ray& ray : rays_) {
       // Radar frame is z-down (FoMo): "up" elevation is -z.
       const double th = az + ray.az_offset;
-      const Eigen::Vector3d d_r(std::cos(ray.elev) * std::cos(th), std::cos(ray.elev) * std::sin(th), -std::sin(ray.elev));
+      const Eigen::Vector3d d_r(std::cos(ray.elev) * std::cos(th),
+                                std::cos(ray.elev) * std::sin(th), -std::sin(ray.elev));
       const Eigen::Vector3d d = T_w_r.linear() * d_r;
       world_.cast(T_w_r.translation(), d, cfg_.simulated_range_m, hits);
       double transmitted = 1.0;
@@ -119,7 +128,8 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
         if (cfg_.doppler_shift) r += cfg_.doppler_beta_s * (-v_w.dot(d));
         auto deposit = [&](double range, double pw) {
           const int centre = int(std::lround(range / cfg_.bin_m)) + cfg_.sidelobe_bins;
-          if (centre - cfg_.sidelobe_bins < 0 || centre + cfg_.sidelobe_bins >= int(power.size())) return;
+          if (centre - cfg_.sidelobe_bins < 0 || centre + cfg_.sidelobe_bins >= int(power.size()))
+            return;
           for (int k = -cfg_.sidelobe_bins; k <= cfg_.sidelobe_bins; ++k)
             power[centre + k] += float(pw) * kernel_[k + cfg_.sidelobe_bins];
           lo = std::min(lo, centre - cfg_.sidelobe_bins);
@@ -127,8 +137,10 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
         };
         if (h.terrain) {
           // Distributed ground clutter over the lit range interval, speckled per bin.
-          const double tan_g = std::max(1e-3, cos_inc / std::sqrt(std::max(1e-9, 1 - cos_inc * cos_inc)));
-          const double extent = std::min(cfg_.ground_extent_max_m, h.range_m * elevation_step_rad_ / tan_g);
+          const double tan_g =
+              std::max(1e-3, cos_inc / std::sqrt(std::max(1e-9, 1 - cos_inc * cos_inc)));
+          const double extent =
+              std::min(cfg_.ground_extent_max_m, h.range_m * elevation_step_rad_ / tan_g);
           const int b0 = int(std::lround((r - 0.5 * extent) / cfg_.bin_m)) + cfg_.sidelobe_bins;
           const int b1 = int(std::lround((r + 0.5 * extent) / cfg_.bin_m)) + cfg_.sidelobe_bins;
           const double pc = p * clutter;
@@ -137,7 +149,8 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
             const double fall = std::pow(std::max(r, 1.0) / std::max(rb, 1.0), cfg_.range_exponent);
             const Eigen::Vector3d q = T_w_r.translation() + d * rb;
             const float tex = world_.terrain.texture(q.x(), q.y());
-            power[b] += float(pc * fall * tex * (cfg_.speckle ? 0.5f + 0.5f * speckle_bank_[(sp++) & 0xFFFF] : 1.0f));
+            power[b] += float(pc * fall * tex *
+                              (cfg_.speckle ? 0.5f + 0.5f * speckle_bank_[(sp++) & 0xFFFF] : 1.0f));
           }
           lo = std::min(lo, std::max(0, b0));
           hi = std::max(hi, std::min(int(power.size()) - 1, b1));
@@ -157,7 +170,11 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
       if (pb >= lo && pb <= hi && pb < int(power.size()) && power[pb] > 1e-3f) {
         double sig = to_counts * std::log10(1.0 + power[pb]);
         const double total = v + sig, knee = cfg_.compression_knee_counts;
-        if (total > knee) sig = knee + cfg_.compression_headroom_counts * std::tanh((total - knee) / cfg_.compression_headroom_counts) - v;
+        if (total > knee)
+          sig = knee +
+                cfg_.compression_headroom_counts *
+                    std::tanh((total - knee) / cfg_.compression_headroom_counts) -
+                v;
         v += sig;
       }
       row[b] = std::uint8_t(std::clamp(std::lround(v), 0L, 255L));

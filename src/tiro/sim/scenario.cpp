@@ -25,7 +25,8 @@ class ValueNoise {
     const double fx = std::floor(x), fy = std::floor(y);
     const double u = smooth(x - fx), v = smooth(y - fy);
     const long ix = long(fx), iy = long(fy);
-    const double a = lattice(ix, iy), b = lattice(ix + 1, iy), c = lattice(ix, iy + 1), d = lattice(ix + 1, iy + 1);
+    const double a = lattice(ix, iy), b = lattice(ix + 1, iy), c = lattice(ix, iy + 1),
+                 d = lattice(ix + 1, iy + 1);
     return (1 - v) * ((1 - u) * a + u * b) + v * ((1 - u) * c + u * d);
   }
   double fbm(double x, double y, int octaves) const {
@@ -42,7 +43,8 @@ class ValueNoise {
  private:
   static double smooth(double t) { return t * t * (3 - 2 * t); }
   double lattice(long i, long j) const {
-    std::uint64_t h = seed_ ^ (std::uint64_t(i) * 0x9E3779B97F4A7C15ULL) ^ (std::uint64_t(j) * 0xC2B2AE3D27D4EB4FULL);
+    std::uint64_t h = seed_ ^ (std::uint64_t(i) * 0x9E3779B97F4A7C15ULL) ^
+                      (std::uint64_t(j) * 0xC2B2AE3D27D4EB4FULL);
     h ^= h >> 33;
     h *= 0xff51afd7ed558ccdULL;
     h ^= h >> 33;
@@ -62,7 +64,9 @@ struct PathCloud {
     return false;
   }
 };
-using PathTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PathCloud>, PathCloud, 2, std::size_t>;
+using PathTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PathCloud>, PathCloud,
+                                        2, std::size_t>;
 
 // Path-local coordinates of a point: arclength of the nearest sample and signed lateral offset
 // (positive to the left of the direction of travel).
@@ -82,7 +86,8 @@ Local to_local(const PathTree& tree, const Path& path, double x, double y) {
 void finish_path(Path& p) {
   const std::size_t n = p.x.size();
   p.s.assign(n, 0);
-  for (std::size_t i = 1; i < n; ++i) p.s[i] = p.s[i - 1] + std::hypot(p.x[i] - p.x[i - 1], p.y[i] - p.y[i - 1]);
+  for (std::size_t i = 1; i < n; ++i)
+    p.s[i] = p.s[i - 1] + std::hypot(p.x[i] - p.x[i - 1], p.y[i] - p.y[i - 1]);
   p.heading.resize(n);
   p.curvature.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -97,9 +102,11 @@ void finish_path(Path& p) {
 }
 
 // Resample a dense polyline to uniform spacing.
-Path resample(const std::vector<double>& xs, const std::vector<double>& ys, bool closed, double ds) {
+Path resample(const std::vector<double>& xs, const std::vector<double>& ys, bool closed,
+              double ds) {
   std::vector<double> cum(xs.size(), 0);
-  for (std::size_t i = 1; i < xs.size(); ++i) cum[i] = cum[i - 1] + std::hypot(xs[i] - xs[i - 1], ys[i] - ys[i - 1]);
+  for (std::size_t i = 1; i < xs.size(); ++i)
+    cum[i] = cum[i - 1] + std::hypot(xs[i] - xs[i - 1], ys[i] - ys[i - 1]);
   Path p;
   p.closed = closed;
   std::size_t k = 0;
@@ -143,7 +150,8 @@ QuarryShape quarry_shape(const QuarryConfig& q, double u) {
   const double a = std::abs(u - uc);
   if (a < half) r.dz -= q.ditch_depth_m * (1.0 - smoothstep(half - 0.5, half, a));
   // Cross slope builds up along the uphill.
-  r.cross_slope = deg(q.cross_slope_deg) * smoothstep(u2, u2 + 10, u) * (1 - smoothstep(u3 - 5, u3, u));
+  r.cross_slope =
+      deg(q.cross_slope_deg) * smoothstep(u2, u2 + 10, u) * (1 - smoothstep(u3 - 5, u3, u));
   r.bumps = (u > u1 && u < u3) ? 1.0 : 0.0;
   return r;
 }
@@ -155,14 +163,19 @@ Season parse_season(const std::string& s) {
   if (s == "fall") return Season::kFall;
   if (s == "winter") return Season::kWinter;
   if (s == "spring") return Season::kSpring;
-  throw std::invalid_argument("unknown season '" + s + "' (expected summer, fall, winter or spring)");
+  throw std::invalid_argument("unknown season '" + s +
+                              "' (expected summer, fall, winter or spring)");
 }
 std::string to_string(Season s) {
   switch (s) {
-    case Season::kSummer: return "summer";
-    case Season::kFall: return "fall";
-    case Season::kWinter: return "winter";
-    case Season::kSpring: return "spring";
+    case Season::kSummer:
+      return "summer";
+    case Season::kFall:
+      return "fall";
+    case Season::kWinter:
+      return "winter";
+    case Season::kSpring:
+      return "spring";
   }
   return "?";
 }
@@ -243,7 +256,8 @@ Path make_path(const ScenarioConfig& c) {
       ry.push_back(rr * std::sin(a));
     }
     double len = 0;
-    for (std::size_t i = 1; i < rx.size(); ++i) len += std::hypot(rx[i] - rx[i - 1], ry[i] - ry[i - 1]);
+    for (std::size_t i = 1; i < rx.size(); ++i)
+      len += std::hypot(rx[i] - rx[i - 1], ry[i] - ry[i - 1]);
     const double scale = c.loop_length_m / len;
     for (std::size_t i = 0; i < rx.size(); ++i) {
       // Start at the bottom of the loop heading east (counter-clockwise).
@@ -322,7 +336,8 @@ World make_world(const ScenarioConfig& c, const Path& path) {
       const Eigen::Vector2d p = w.terrain.node(i, j);
       const Local l = to_local(tree, path, p.x(), p.y());
       const double ad = std::abs(l.d);
-      const double base = base_height(p.x(), p.y()) + c.roughness_m * rough.fbm(p.x() / 2.0, p.y() / 2.0, 2);
+      const double base =
+          base_height(p.x(), p.y()) + c.roughness_m * rough.fbm(p.x() / 2.0, p.y() / 2.0, 2);
       double h = base;
       Material m = ground_mat;
       double snow_here = snow;
@@ -331,8 +346,9 @@ World make_world(const ScenarioConfig& c, const Path& path) {
         QuarryShape q;
         if (c.quarry.enabled) q = quarry_shape(c.quarry, l.s - c.quarry.start_s_m);
         const double centre = road_at(l.s) + q.dz;
-        const double road_h = centre + l.d * std::tan(q.cross_slope) +
-                              q.bumps * c.quarry.bump_amplitude_m * rough.fbm(p.x() / 1.2, p.y() / 1.2, 2);
+        const double road_h =
+            centre + l.d * std::tan(q.cross_slope) +
+            q.bumps * c.quarry.bump_amplitude_m * rough.fbm(p.x() / 1.2, p.y() / 1.2, 2);
         if (q.inside && ad > rw) {
           // Quarry: flat rock floor out to the walls, then a steep wall back up to the terrain.
           const double wall = smoothstep(c.quarry.wall_offset_m, c.quarry.wall_offset_m + 3.0, ad);
@@ -350,14 +366,16 @@ World make_world(const ScenarioConfig& c, const Path& path) {
             m = q.inside ? Material::kRock : road_mat;
             snow_here = snow > 0 ? 0.03 : 0.0;  // plowed road
           }
-          if (c.snowbank_height_m > 0 && ad > c.snowbank_offset_m - 1.2 && ad < c.snowbank_offset_m + 1.2 && !q.inside) {
+          if (c.snowbank_height_m > 0 && ad > c.snowbank_offset_m - 1.2 &&
+              ad < c.snowbank_offset_m + 1.2 && !q.inside) {
             const double x = (ad - c.snowbank_offset_m) / 1.2;
             bank = c.snowbank_height_m * std::cos(x * kPi / 2) * std::cos(x * kPi / 2);
             m = Material::kSnow;
           }
         }
       }
-      if (c.season == Season::kSpring) snow_here *= std::max(0.0, patches.fbm(p.x() / 15, p.y() / 15, 2) * 2.0);
+      if (c.season == Season::kSpring)
+        snow_here *= std::max(0.0, patches.fbm(p.x() / 15, p.y() / 15, 2) * 2.0);
       if (snow_here > 0.05 && m != Material::kSnow) m = (ad <= rw ? m : Material::kSnow);
       w.terrain.at(i, j) = float(h + std::max(snow_here, bank));
       w.terrain.material_at(i, j) = m;
@@ -367,11 +385,14 @@ World make_world(const ScenarioConfig& c, const Path& path) {
 
   // Objects, placed in path-local coordinates so they line the route.
   std::uniform_real_distribution<double> U(0, 1);
-  auto ground = [&](double x, double y) { return w.terrain.height(x, y) - snow; };  // under the snow
+  auto ground = [&](double x, double y) {
+    return w.terrain.height(x, y) - snow;
+  };  // under the snow
   auto along = [&](double s, double d) {
     const double fs = std::clamp(s / 0.25, 0.0, double(n - 1));
     const std::size_t i = std::size_t(fs);
-    return Eigen::Vector2d(path.x[i] - d * std::sin(path.heading[i]), path.y[i] + d * std::cos(path.heading[i]));
+    return Eigen::Vector2d(path.x[i] - d * std::sin(path.heading[i]),
+                           path.y[i] + d * std::cos(path.heading[i]));
   };
   const double L = path.length();
   auto clear_of_road = [&](const Eigen::Vector2d& p, double r) {
@@ -384,14 +405,23 @@ World make_world(const ScenarioConfig& c, const Path& path) {
       bx = std::max(bx, std::abs(path.x[i]));
       by = std::max(by, std::abs(path.y[i]));
     }
-    w.primitives.push_back({Primitive::Kind::kBox, Material::kConcrete, {0, 0, ground(0, 0)}, {bx - 13, by - 13, 12}, 0});
+    w.primitives.push_back({Primitive::Kind::kBox,
+                            Material::kConcrete,
+                            {0, 0, ground(0, 0)},
+                            {bx - 13, by - 13, 12},
+                            0});
     for (int k = 0; k < c.buildings; ++k) {
       const double a = 2 * kPi * (k + 0.3 * U(rng)) / std::max(1, c.buildings);
       const double dist = 1.0 + 0.35 + 0.4 * U(rng);
-      const Eigen::Vector3d ctr(bx * dist * std::cos(a) * 1.1 + 12 * std::cos(a), by * dist * std::sin(a) * 1.4 + 12 * std::sin(a), 0);
+      const Eigen::Vector3d ctr(bx * dist * std::cos(a) * 1.1 + 12 * std::cos(a),
+                                by * dist * std::sin(a) * 1.4 + 12 * std::sin(a), 0);
       const Eigen::Vector3d half(6 + 12 * U(rng), 5 + 8 * U(rng), 6 + 14 * U(rng));
       if (!clear_of_road(ctr.head<2>(), std::hypot(half.x(), half.y()))) continue;
-      w.primitives.push_back({Primitive::Kind::kBox, Material::kConcrete, {ctr.x(), ctr.y(), ground(ctr.x(), ctr.y())}, half, a});
+      w.primitives.push_back({Primitive::Kind::kBox,
+                              Material::kConcrete,
+                              {ctr.x(), ctr.y(), ground(ctr.x(), ctr.y())},
+                              half,
+                              a});
     }
   } else {
     // A few buildings by the start (the campus the loop leaves from).
@@ -399,8 +429,11 @@ World make_world(const ScenarioConfig& c, const Path& path) {
       const double s = L - 40 + 80 * U(rng);
       const double d = (U(rng) < 0.5 ? -1 : 1) * (14 + 20 * U(rng));
       const auto p = along(std::fmod(s + L, L), d);
-      w.primitives.push_back({Primitive::Kind::kBox, Material::kConcrete, {p.x(), p.y(), ground(p.x(), p.y())},
-                              {5 + 8 * U(rng), 4 + 6 * U(rng), 5 + 6 * U(rng)}, 2 * kPi * U(rng)});
+      w.primitives.push_back({Primitive::Kind::kBox,
+                              Material::kConcrete,
+                              {p.x(), p.y(), ground(p.x(), p.y())},
+                              {5 + 8 * U(rng), 4 + 6 * U(rng), 5 + 6 * U(rng)},
+                              2 * kPi * U(rng)});
     }
   }
   for (int k = 0; k < c.parked_cars; ++k) {
@@ -408,25 +441,37 @@ World make_world(const ScenarioConfig& c, const Path& path) {
     const double d = (U(rng) < 0.5 ? -1 : 1) * (rw + 2.5 + 3 * U(rng));
     const auto p = along(s, d);
     const std::size_t i = std::min(n - 1, std::size_t(s / 0.25));
-    w.primitives.push_back({Primitive::Kind::kBox, Material::kMetal, {p.x(), p.y(), ground(p.x(), p.y())}, {2.3, 0.9, 1.5},
+    w.primitives.push_back({Primitive::Kind::kBox,
+                            Material::kMetal,
+                            {p.x(), p.y(), ground(p.x(), p.y())},
+                            {2.3, 0.9, 1.5},
                             path.heading[i] + (U(rng) < 0.3 ? kPi / 2 : 0)});
   }
   for (int k = 0; k < c.poles; ++k) {
     const auto p = along(L * U(rng), (U(rng) < 0.5 ? -1 : 1) * (rw + 1.5 + 2 * U(rng)));
-    w.primitives.push_back({Primitive::Kind::kCylinder, Material::kMetal, {p.x(), p.y(), ground(p.x(), p.y())}, {0.12, 0, 7}, 0});
+    w.primitives.push_back({Primitive::Kind::kCylinder,
+                            Material::kMetal,
+                            {p.x(), p.y(), ground(p.x(), p.y())},
+                            {0.12, 0, 7},
+                            0});
   }
   auto add_tree = [&](const Eigen::Vector2d& p) {
     const bool conifer = U(rng) < (red ? 0.3 : 0.7);
     const double h = 6 + 10 * U(rng), r = 0.12 + 0.2 * U(rng);
     const double g = ground(p.x(), p.y());
-    w.primitives.push_back({Primitive::Kind::kCylinder, Material::kWood, {p.x(), p.y(), g}, {r, 0, h}, 0});
+    w.primitives.push_back(
+        {Primitive::Kind::kCylinder, Material::kWood, {p.x(), p.y(), g}, {r, 0, h}, 0});
     double crown = (conifer ? 1.6 : 2.6) * (0.7 + 0.6 * U(rng));
     if (!conifer) {
       if (c.season == Season::kFall) crown *= 0.6;
       if (c.season == Season::kWinter || c.season == Season::kSpring) crown = 0;
     }
     if (crown > 0)
-      w.primitives.push_back({Primitive::Kind::kSphere, Material::kFoliage, {p.x(), p.y(), g + 0.65 * h}, {crown, 0, 0}, 0});
+      w.primitives.push_back({Primitive::Kind::kSphere,
+                              Material::kFoliage,
+                              {p.x(), p.y(), g + 0.65 * h},
+                              {crown, 0, 0},
+                              0});
   };
   const int urban_trees = int(c.urban_trees_per_100m * L / 100);
   for (int k = 0; k < urban_trees; ++k) {
@@ -441,25 +486,33 @@ World make_world(const ScenarioConfig& c, const Path& path) {
         const Local l = to_local(tree, path, p.x(), p.y());
         const double ad = std::abs(l.d);
         bool in_quarry = false;
-        if (c.quarry.enabled) in_quarry = quarry_shape(c.quarry, l.s - c.quarry.start_s_m).inside && ad < 30;
+        if (c.quarry.enabled)
+          in_quarry = quarry_shape(c.quarry, l.s - c.quarry.start_s_m).inside && ad < 30;
         if (in_quarry || ad < c.corridor_inner_m) continue;
-        const double density = ad < c.corridor_outer_m ? c.trees_per_100m2_corridor : c.trees_per_100m2_sparse;
+        const double density =
+            ad < c.corridor_outer_m ? c.trees_per_100m2_corridor : c.trees_per_100m2_sparse;
         if (U(rng) < density * 25.0 / 100.0) add_tree(p);
       }
   }
   // Rocks (half buried; deep snow hides the small ones).
   auto add_rock = [&](const Eigen::Vector2d& p, double r) {
-    w.primitives.push_back({Primitive::Kind::kSphere, Material::kRock, {p.x(), p.y(), ground(p.x(), p.y()) + 0.2 * r}, {r, 0, 0}, 0});
+    w.primitives.push_back({Primitive::Kind::kSphere,
+                            Material::kRock,
+                            {p.x(), p.y(), ground(p.x(), p.y()) + 0.2 * r},
+                            {r, 0, 0},
+                            0});
   };
   for (int k = 0; k < int(c.rocks_per_100m * L / 100); ++k) {
     const auto p = along(L * U(rng), (U(rng) < 0.5 ? -1 : 1) * (rw + 2 + 15 * U(rng)));
     add_rock(p, 0.3 + 0.8 * U(rng));
   }
   if (c.quarry.enabled) {
-    const double qlen = c.quarry.approach_m * 2 + c.quarry.downhill_length_m + c.quarry.floor_length_m + c.quarry.uphill_length_m;
+    const double qlen = c.quarry.approach_m * 2 + c.quarry.downhill_length_m +
+                        c.quarry.floor_length_m + c.quarry.uphill_length_m;
     for (int k = 0; k < int(c.quarry.rocks_per_100m * qlen / 100); ++k) {
       const double s = c.quarry.start_s_m + qlen * U(rng);
-      const auto p = along(s, (U(rng) < 0.5 ? -1 : 1) * (rw + 1.5 + (c.quarry.wall_offset_m - rw) * U(rng)));
+      const auto p =
+          along(s, (U(rng) < 0.5 ? -1 : 1) * (rw + 1.5 + (c.quarry.wall_offset_m - rw) * U(rng)));
       add_rock(p, 0.4 + 1.4 * U(rng));
     }
   }

@@ -17,18 +17,18 @@ std::string to_string(Season s);
 
 struct QuarryConfig {
   bool enabled = false;
-  double start_s_m = 0;          ///< arclength where the quarry section starts on the path
-  double approach_m = 20;        ///< flat lead-in at the top
+  double start_s_m = 0;    ///< arclength where the quarry section starts on the path
+  double approach_m = 20;  ///< flat lead-in at the top
   double downhill_slope_deg = 26;
   double downhill_length_m = 17;
   double floor_length_m = 30;
-  double ditch_depth_m = 0.32;   ///< creek ditch with near-vertical banks
+  double ditch_depth_m = 0.32;  ///< creek ditch with near-vertical banks
   double ditch_width_m = 1.6;
   double uphill_slope_deg = 5;
   double uphill_length_m = 95;
-  double cross_slope_deg = 9;    ///< lateral slope on the uphill (roll and lateral slip)
+  double cross_slope_deg = 9;     ///< lateral slope on the uphill (roll and lateral slip)
   double bump_amplitude_m = 0.2;  ///< rough floor and uphill: fast roll changes
-  double wall_offset_m = 13;     ///< quarry walls rise beyond this lateral distance
+  double wall_offset_m = 13;      ///< quarry walls rise beyond this lateral distance
   double rocks_per_100m = 60;
 };
 
@@ -37,7 +37,7 @@ struct ScenarioConfig {
   Season season = Season::kSummer;
   std::uint64_t seed = 1;
   // Path
-  double loop_length_m = 300;    ///< red: rounded rectangle; orange: wavy closed loop
+  double loop_length_m = 300;  ///< red: rounded rectangle; orange: wavy closed loop
   bool closed_loop = true;
   double road_half_width_m = 2.5;
   // Vehicle motion (Clearpath Warthog-like skid-steer)
@@ -57,7 +57,7 @@ struct ScenarioConfig {
   double hill_wavelength_m = 150;
   double roughness_m = 0.02;
   double cell_m = 0.5;
-  double margin_m = 110;         ///< terrain beyond the path bounding box (radar range)
+  double margin_m = 110;  ///< terrain beyond the path bounding box (radar range)
   // Objects
   int buildings = 12;
   int parked_cars = 40;
@@ -68,7 +68,7 @@ struct ScenarioConfig {
   double corridor_inner_m = 5, corridor_outer_m = 30;
   double rocks_per_100m = 0.0;
   // Season
-  double snow_depth_m = 0.0;      ///< filled from the season unless set (winter up to 1 m)
+  double snow_depth_m = 0.0;  ///< filled from the season unless set (winter up to 1 m)
   double snowbank_height_m = 0.0;
   double snowbank_offset_m = 3.6;
   QuarryConfig quarry;

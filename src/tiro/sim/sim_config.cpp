@@ -4,8 +4,8 @@
 
 namespace tiro::sim {
 
-SimulatorConfig make_simulator_config(const std::string& scenario, const std::string& season, std::uint64_t seed,
-                                      const std::string& yaml_path) {
+SimulatorConfig make_simulator_config(const std::string& scenario, const std::string& season,
+                                      std::uint64_t seed, const std::string& yaml_path) {
   SimulatorConfig c;
   try {
     c.scenario = default_scenario(scenario, parse_season(season), seed);
@@ -13,12 +13,15 @@ SimulatorConfig make_simulator_config(const std::string& scenario, const std::st
     throw io::ConfigError(e.what());
   }
   if (!yaml_path.empty())
-    io::load_yaml_config(yaml_path, c, [](SimulatorConfig& cc, io::YamlLoader& v) { visit_simulator_config(cc, v); });
+    io::load_yaml_config(yaml_path, c, [](SimulatorConfig& cc, io::YamlLoader& v) {
+      visit_simulator_config(cc, v);
+    });
   return c;
 }
 
 std::string simulator_config_yaml(const SimulatorConfig& cfg) {
-  return io::dump_yaml_config(cfg, [](SimulatorConfig& c, io::YamlDumper& v) { visit_simulator_config(c, v); });
+  return io::dump_yaml_config(
+      cfg, [](SimulatorConfig& c, io::YamlDumper& v) { visit_simulator_config(c, v); });
 }
 
 }  // namespace tiro::sim

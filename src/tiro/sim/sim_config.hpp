@@ -91,8 +91,8 @@ void visit_simulator_config(SimulatorConfig& c, V& v) {
 }
 
 /// Defaults of the named scenario, then the user's YAML (if any) on top.
-SimulatorConfig make_simulator_config(const std::string& scenario, const std::string& season, std::uint64_t seed,
-                                      const std::string& yaml_path = "");
+SimulatorConfig make_simulator_config(const std::string& scenario, const std::string& season,
+                                      std::uint64_t seed, const std::string& yaml_path = "");
 std::string simulator_config_yaml(const SimulatorConfig& cfg);
 
 }  // namespace tiro::sim

@@ -18,7 +18,8 @@ io::FrameTree simulated_calibration() {
   e.push_back({"base_link", "robosense", T});
   T = Eigen::Isometry3d::Identity();
   T.translation() << 0.91963703, 0.00716211, 0.121;
-  T.linear() = AngleAxisd(pi, Vector3d::UnitX()).toRotationMatrix() * AngleAxisd(0.0087, Vector3d::UnitZ()).toRotationMatrix();
+  T.linear() = AngleAxisd(pi, Vector3d::UnitX()).toRotationMatrix() *
+               AngleAxisd(0.0087, Vector3d::UnitZ()).toRotationMatrix();
   e.push_back({"robosense", "navtech", T});
   T = Eigen::Isometry3d::Identity();
   T.translation() << -0.15, 0.40, -0.55;
@@ -45,15 +46,18 @@ Simulator::Simulator(SimulatorConfig cfg) : cfg_(std::move(cfg)) {
   }
   calib_ = simulated_calibration();
   T_base_radar_ = calib_.lookup("base_link", "navtech");
-  imu_ = simulate_imu(gt_, calib_.lookup("base_link", "vectornav"), cfg_.imu, cfg_.scenario.seed, cfg_.start_time_us);
+  imu_ = simulate_imu(gt_, calib_.lookup("base_link", "vectornav"), cfg_.imu, cfg_.scenario.seed,
+                      cfg_.start_time_us);
   radar_ = std::make_unique<RadarRenderer>(world_, cfg_.radar, cfg_.scenario.seed);
   scan_period_s_ = 1.0 / cfg_.radar.rotation_hz;
   // Every sweep must end inside the ground truth.
-  num_scans_ = std::size_t(std::max(0.0, std::floor((gt_.duration_s() - scan_period_s_) / scan_period_s_)));
+  num_scans_ =
+      std::size_t(std::max(0.0, std::floor((gt_.duration_s() - scan_period_s_) / scan_period_s_)));
 }
 
 std::string Simulator::name() const {
-  return "sim_" + cfg_.scenario.name + "_" + to_string(cfg_.scenario.season) + "_seed" + std::to_string(cfg_.scenario.seed);
+  return "sim_" + cfg_.scenario.name + "_" + to_string(cfg_.scenario.season) + "_seed" +
+         std::to_string(cfg_.scenario.seed);
 }
 
 PolarScan Simulator::scan(std::size_t i) const {
@@ -72,12 +76,14 @@ std::optional<Trajectory> Simulator::ground_truth() const {
   return t;
 }
 
-void Simulator::write_session(const std::string& dir, const std::function<void(std::size_t, std::size_t)>& progress) const {
+void Simulator::write_session(const std::string& dir,
+                              const std::function<void(std::size_t, std::size_t)>& progress) const {
   io::FomoSessionWriter w(dir, /*png_compression_level=*/1);
   w.write_calibration(calib_);
   w.write_imu(imu_);
   Trajectory gt10;
-  for (double s = 0; s <= gt_.duration_s() + 1e-9; s += 0.1) gt10.push_back({double(cfg_.start_time_us) * 1e-6 + s, gt_.at(s)});
+  for (double s = 0; s <= gt_.duration_s() + 1e-9; s += 0.1)
+    gt10.push_back({double(cfg_.start_time_us) * 1e-6 + s, gt_.at(s)});
   w.write_ground_truth(gt10);
   io::write_trajectory(dir + "/gt_6dof.txt", *ground_truth(), io::TrajectoryFormat::kTum);
   for (std::size_t i = 0; i < num_scans_; ++i) {

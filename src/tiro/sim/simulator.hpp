@@ -46,7 +46,8 @@ class Simulator : public io::SequenceSource {
   Eigen::Isometry3d truth_at_us(std::int64_t t_us) const;
   /// Writes a FoMo session folder (navtech/, vectornav.csv, gt.txt, calib/transforms.json) and
   /// gt_6dof.txt. progress(i, n) is called after each scan.
-  void write_session(const std::string& dir, const std::function<void(std::size_t, std::size_t)>& progress = {}) const;
+  void write_session(const std::string& dir,
+                     const std::function<void(std::size_t, std::size_t)>& progress = {}) const;
 
  private:
   SimulatorConfig cfg_;

@@ -26,7 +26,8 @@ std::vector<double> gaussian_smooth(const std::vector<double>& x, double sigma_s
   const int half = int(std::ceil(3 * sigma_samples));
   std::vector<double> k(2 * half + 1);
   double ks = 0;
-  for (int i = -half; i <= half; ++i) ks += k[i + half] = std::exp(-0.5 * i * i / (sigma_samples * sigma_samples));
+  for (int i = -half; i <= half; ++i)
+    ks += k[i + half] = std::exp(-0.5 * i * i / (sigma_samples * sigma_samples));
   std::vector<double> y(x.size());
   const long n = long(x.size());
   for (long i = 0; i < n; ++i) {
@@ -39,7 +40,8 @@ std::vector<double> gaussian_smooth(const std::vector<double>& x, double sigma_s
 
 }  // namespace
 
-GroundTruth simulate_vehicle(const ScenarioConfig& c, const Path& path, const World& world, double rate_hz) {
+GroundTruth simulate_vehicle(const ScenarioConfig& c, const Path& path, const World& world,
+                             double rate_hz) {
   const double ds = 0.25, L = path.length();
   const std::size_t n = path.s.size();
   // Speed limit along the path: top speed, lateral acceleration in turns, slow in the quarry.
@@ -50,15 +52,19 @@ GroundTruth simulate_vehicle(const ScenarioConfig& c, const Path& path, const Wo
     if (k > 1e-6) v = std::min(v, std::sqrt(c.max_lateral_accel_m_s2 / k));
     if (c.quarry.enabled) {
       const double u = path.s[i] - c.quarry.start_s_m;
-      const double qlen = 2 * c.quarry.approach_m + c.quarry.downhill_length_m + c.quarry.floor_length_m + c.quarry.uphill_length_m;
+      const double qlen = 2 * c.quarry.approach_m + c.quarry.downhill_length_m +
+                          c.quarry.floor_length_m + c.quarry.uphill_length_m;
       if (u > -10 && u < qlen) v = std::min(v, c.quarry_speed_m_s);
     }
     vlim[i] = v;
   }
   // Braking feasibility (backward pass) and stop at the end.
   vlim.back() = 0;
-  for (std::size_t i = n - 1; i-- > 0;) vlim[i] = std::min(vlim[i], std::sqrt(vlim[i + 1] * vlim[i + 1] + 2 * c.max_accel_m_s2 * ds));
-  auto vlim_at = [&](double s) { return vlim[std::min(n - 1, std::size_t(std::max(0.0, s) / ds))]; };
+  for (std::size_t i = n - 1; i-- > 0;)
+    vlim[i] = std::min(vlim[i], std::sqrt(vlim[i + 1] * vlim[i + 1] + 2 * c.max_accel_m_s2 * ds));
+  auto vlim_at = [&](double s) {
+    return vlim[std::min(n - 1, std::size_t(std::max(0.0, s) / ds))];
+  };
 
   GroundTruth gt;
   gt.rate_hz = rate_hz;
@@ -91,7 +97,8 @@ GroundTruth simulate_vehicle(const ScenarioConfig& c, const Path& path, const Wo
   }
   const std::size_t m = xs.size();
   // Unwrap the track heading.
-  for (std::size_t k = 1; k < m; ++k) yaws[k] = yaws[k - 1] + std::remainder(yaws[k] - yaws[k - 1], 2 * std::numbers::pi);
+  for (std::size_t k = 1; k < m; ++k)
+    yaws[k] = yaws[k - 1] + std::remainder(yaws[k] - yaws[k - 1], 2 * std::numbers::pi);
 
   // Slip: the body yaws away from the track with lateral acceleration and with the cross slope
   // (the vehicle crabs downhill), through a first-order lag (0.5 s).
@@ -101,7 +108,8 @@ GroundTruth simulate_vehicle(const ScenarioConfig& c, const Path& path, const Wo
   for (std::size_t k = 0; k < m; ++k) {
     const Eigen::Vector3d nrm = world.terrain.normal(xs[k], ys[k]);
     const Eigen::Vector2d left(-std::sin(yaws[k]), std::cos(yaws[k]));
-    const double cross = -(nrm.x() * left.x() + nrm.y() * left.y());  // >0: ground rises to the left
+    const double cross =
+        -(nrm.x() * left.x() + nrm.y() * left.y());  // >0: ground rises to the left
     const double moving = speeds[k] > 0.05 ? 1.0 : 0.0;
     const double beta_target = moving * (c.slip_turn_gain * lat_acc[k] - c.slip_slope_gain * cross);
     beta = lag * beta + (1 - lag) * beta_target;
@@ -115,7 +123,7 @@ GroundTruth simulate_vehicle(const ScenarioConfig& c, const Path& path, const Wo
     const double a = c.wheelbase_m / 2, b = c.track_m / 2;
     const double fl = h(a, b), fr = h(a, -b), rl = h(-a, b), rr = h(-a, -b);
     pitch[k] = std::atan2(0.5 * (rl + rr) - 0.5 * (fl + fr), c.wheelbase_m);  // nose down positive
-    roll[k] = std::atan2(0.5 * (fl + rl) - 0.5 * (fr + rr), c.track_m);       // left side up positive
+    roll[k] = std::atan2(0.5 * (fl + rl) - 0.5 * (fr + rr), c.track_m);  // left side up positive
     z[k] = 0.25 * (fl + fr + rl + rr);
   }
   const double sigma = c.attitude_smoothing_s * rate_hz;

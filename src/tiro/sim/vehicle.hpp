@@ -21,6 +21,7 @@ struct GroundTruth {
   Eigen::Isometry3d at(double t_s) const;
 };
 
-GroundTruth simulate_vehicle(const ScenarioConfig& cfg, const Path& path, const World& world, double rate_hz = 200);
+GroundTruth simulate_vehicle(const ScenarioConfig& cfg, const Path& path, const World& world,
+                             double rate_hz = 200);
 
 }  // namespace tiro::sim

@@ -9,23 +9,39 @@ namespace tiro::sim {
 
 MaterialProps material_props(Material m) {
   switch (m) {
-    case Material::kAsphalt: return {0.02, 0};
-    case Material::kGravel: return {0.06, 0};
-    case Material::kForestFloor: return {0.05, 0};
-    case Material::kGrass: return {0.04, 0};
-    case Material::kRock: return {0.5, 0};
-    case Material::kSnow: return {0.08, 0};
-    case Material::kConcrete: return {1.0, 0};
-    case Material::kMetal: return {3.0, 0};
-    case Material::kWood: return {0.35, 0};
-    case Material::kFoliage: return {0.08, 0.6};
-    case Material::kCount: break;
+    case Material::kAsphalt:
+      return {0.02, 0};
+    case Material::kGravel:
+      return {0.06, 0};
+    case Material::kForestFloor:
+      return {0.05, 0};
+    case Material::kGrass:
+      return {0.04, 0};
+    case Material::kRock:
+      return {0.5, 0};
+    case Material::kSnow:
+      return {0.08, 0};
+    case Material::kConcrete:
+      return {1.0, 0};
+    case Material::kMetal:
+      return {3.0, 0};
+    case Material::kWood:
+      return {0.35, 0};
+    case Material::kFoliage:
+      return {0.08, 0.6};
+    case Material::kCount:
+      break;
   }
   return {0.1, 0};
 }
 
 Heightfield::Heightfield(double x0, double y0, double cell, int nx, int ny)
-    : x0_(x0), y0_(y0), cell_(cell), nx_(nx), ny_(ny), h_(std::size_t(nx) * ny, 0.f),
+    : x0_(x0),
+      y0_(y0),
+      cell_(cell),
+      nx_(nx),
+      ny_(ny),
+      h_(std::size_t(nx) * ny, 0.f),
       mat_(std::size_t(nx) * ny, Material::kGravel) {}
 
 bool Heightfield::contains(double x, double y) const {
@@ -69,13 +85,15 @@ void Heightfield::fill_texture(std::uint64_t seed, double sigma) {
   for (auto& t : tex_) t = float(std::exp(sigma * N(rng) - 0.5 * sigma * sigma));
 }
 
-void Heightfield::update_max() { max_h_ = h_.empty() ? 0 : *std::max_element(h_.begin(), h_.end()); }
+void Heightfield::update_max() {
+  max_h_ = h_.empty() ? 0 : *std::max_element(h_.begin(), h_.end());
+}
 
 namespace {
 
 // Ray/primitive intersection: nearest t in (0, max_r], with the surface normal.
-bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_r, double& t_out,
-               Eigen::Vector3d& n_out) {
+bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_r,
+               double& t_out, Eigen::Vector3d& n_out) {
   switch (p.kind) {
     case Primitive::Kind::kSphere: {
       const Eigen::Vector3d oc = o - p.center;
@@ -109,7 +127,8 @@ bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector
       const Eigen::Vector3d rel = o - p.center;
       const Eigen::Vector3d lo(c * rel.x() + s * rel.y(), -s * rel.x() + c * rel.y(), rel.z());
       const Eigen::Vector3d ld(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
-      const Eigen::Vector3d bmin(-p.size.x(), -p.size.y(), 0), bmax(p.size.x(), p.size.y(), p.size.z());
+      const Eigen::Vector3d bmin(-p.size.x(), -p.size.y(), 0),
+          bmax(p.size.x(), p.size.y(), p.size.z());
       double tmin = 0, tmax = max_r;
       int axis = -1;
       double sign = 1;
@@ -145,15 +164,19 @@ bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector
 
 double top_of(const Primitive& p) {
   switch (p.kind) {
-    case Primitive::Kind::kSphere: return p.center.z() + p.size.x();
-    default: return p.center.z() + p.size.z();
+    case Primitive::Kind::kSphere:
+      return p.center.z() + p.size.x();
+    default:
+      return p.center.z() + p.size.z();
   }
 }
 
 double footprint_radius(const Primitive& p) {
   switch (p.kind) {
-    case Primitive::Kind::kBox: return std::hypot(p.size.x(), p.size.y());
-    default: return p.size.x();
+    case Primitive::Kind::kBox:
+      return std::hypot(p.size.x(), p.size.y());
+    default:
+      return p.size.x();
   }
 }
 
@@ -193,7 +216,8 @@ void World::finalise(double bucket_m) {
   }
 }
 
-bool World::terrain_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_r, RayHit& hit) const {
+bool World::terrain_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_r,
+                        RayHit& hit) const {
   // March in steps of one terrain cell and refine the first crossing by bisection.
   const double step = terrain.cell_m();
   double prev_t = 0, prev_gap = o.z() - terrain.height(o.x(), o.y());
@@ -220,7 +244,8 @@ bool World::terrain_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
   return false;
 }
 
-void World::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_r, std::vector<RayHit>& hits) const {
+void World::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_r,
+                 std::vector<RayHit>& hits) const {
   hits.clear();
   RayHit ground{};
   double limit = max_r;
@@ -233,7 +258,8 @@ void World::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_
     static thread_local std::vector<std::uint32_t> seen;
     seen.clear();
     for (double s = 0; s <= reach + bucket_; s += step) {
-      const double x = o.x() + (dxy > 1e-9 ? d.x() / dxy * s : 0), y = o.y() + (dxy > 1e-9 ? d.y() / dxy * s : 0);
+      const double x = o.x() + (dxy > 1e-9 ? d.x() / dxy * s : 0),
+                   y = o.y() + (dxy > 1e-9 ? d.y() / dxy * s : 0);
       const int i = int((x - bx0_) / bucket_), j = int((y - by0_) / bucket_);
       if (i < 0 || j < 0 || i >= bnx_ || j >= bny_) continue;
       for (std::uint32_t k : buckets_[std::size_t(j) * bnx_ + i]) {
@@ -248,7 +274,8 @@ void World::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_
       }
     }
   }
-  std::sort(hits.begin(), hits.end(), [](const RayHit& a, const RayHit& b) { return a.range_m < b.range_m; });
+  std::sort(hits.begin(), hits.end(),
+            [](const RayHit& a, const RayHit& b) { return a.range_m < b.range_m; });
   // Keep semi-transparent hits up to and including the first opaque one.
   std::size_t keep = 0;
   for (; keep < hits.size(); ++keep)
@@ -257,8 +284,9 @@ void World::cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_
       break;
     }
   hits.resize(std::min(keep, hits.size()));
-  const bool opaque_before_ground =
-      !hits.empty() && material_props(hits.back().material).transmission <= 0 && hits.back().range_m < limit;
+  const bool opaque_before_ground = !hits.empty() &&
+                                    material_props(hits.back().material).transmission <= 0 &&
+                                    hits.back().range_m < limit;
   if (limit < max_r && !opaque_before_ground) hits.push_back(ground);
 }
 

@@ -8,11 +8,23 @@
 
 namespace tiro::sim {
 
-enum class Material : std::uint8_t { kAsphalt, kGravel, kForestFloor, kGrass, kRock, kSnow, kConcrete, kMetal, kWood, kFoliage, kCount };
+enum class Material : std::uint8_t {
+  kAsphalt,
+  kGravel,
+  kForestFloor,
+  kGrass,
+  kRock,
+  kSnow,
+  kConcrete,
+  kMetal,
+  kWood,
+  kFoliage,
+  kCount
+};
 
 struct MaterialProps {
-  double reflectivity;   ///< relative radar backscatter (concrete = 1)
-  double transmission;   ///< fraction of power passing through (foliage > 0)
+  double reflectivity;  ///< relative radar backscatter (concrete = 1)
+  double transmission;  ///< fraction of power passing through (foliage > 0)
 };
 MaterialProps material_props(Material m);
 
@@ -51,9 +63,11 @@ class Heightfield {
 struct Primitive {
   enum class Kind : std::uint8_t { kBox, kCylinder, kSphere } kind;
   Material material;
-  Eigen::Vector3d center;  ///< box: centre of the base footprint at z = base; cylinder: base centre; sphere: centre
-  Eigen::Vector3d size;    ///< box: half extents (x, y) and height (z); cylinder: radius, -, height; sphere: radius
-  double yaw = 0;          ///< boxes only
+  Eigen::Vector3d center;  ///< box: centre of the base footprint at z = base; cylinder: base
+                           ///< centre; sphere: centre
+  Eigen::Vector3d size;  ///< box: half extents (x, y) and height (z); cylinder: radius, -, height;
+                         ///< sphere: radius
+  double yaw = 0;        ///< boxes only
 };
 
 struct RayHit {
@@ -77,7 +91,8 @@ class World {
   double top_height() const { return top_; }
 
  private:
-  bool terrain_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_r, RayHit& hit) const;
+  bool terrain_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double max_r,
+                   RayHit& hit) const;
   double bucket_ = 4.0, bx0_ = 0, by0_ = 0;
   int bnx_ = 0, bny_ = 0;
   double top_ = 0;
