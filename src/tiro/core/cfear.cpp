@@ -20,19 +20,6 @@ double angle_of(const Eigen::Isometry2d& T) {
   return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
 }
 
-double robust(RobustKernel k, double r, double c) {
-  const double a = std::abs(r);
-  switch (k) {
-    case RobustKernel::kNone:
-      return 1.0;
-    case RobustKernel::kHuber:
-      return a <= c ? 1.0 : c / a;
-    case RobustKernel::kCauchy:
-      return 1.0 / (1.0 + (a / c) * (a / c));
-  }
-  return 1.0;
-}
-
 }  // namespace
 
 std::vector<CfearOdometry::Surface> CfearOdometry::surfaces(const std::vector<Eigen::Vector2d>& pts,
@@ -133,7 +120,7 @@ ScanResult CfearOdometry::add_scan(const PolarScan& scan) {
           const Eigen::Vector2d dp_dth(-std::sin(x(2)) * s.mean.x() - std::cos(x(2)) * s.mean.y(),
                                        std::cos(x(2)) * s.mean.x() - std::sin(x(2)) * s.mean.y());
           const Eigen::Vector3d J(q.normal.x(), q.normal.y(), q.normal.dot(dp_dth));
-          const double w = robust(cfg_.kernel, r, cfg_.kernel_scale_m);
+          const double w = robust_weight(cfg_.kernel, r, cfg_.kernel_scale_m);
           H += w * J * J.transpose();
           g += w * J * r;
           cost += w * r * r;

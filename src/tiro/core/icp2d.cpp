@@ -21,18 +21,20 @@ using KdTree =
     nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>,
                                         CloudAdaptor, 2, std::size_t>;
 
-double kernel_weight(RobustKernel k, double r, double c) {
+}  // namespace
+
+double robust_weight(RobustKernel k, double r, double c) {
+  const double a = std::abs(r);
   switch (k) {
     case RobustKernel::kNone:
       return 1.0;
     case RobustKernel::kHuber:
-      return r <= c ? 1.0 : c / r;
+      return a <= c ? 1.0 : c / a;
     case RobustKernel::kCauchy:
-      return 1.0 / (1.0 + (r / c) * (r / c));
+      return 1.0 / (1.0 + (a / c) * (a / c));
   }
   return 1.0;
 }
-}  // namespace
 
 struct PointIndex2D::Tree {
   CloudAdaptor adaptor;
@@ -81,7 +83,7 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
       for (std::size_t j = 0; j < n; ++j) {
         if (d2[j] > max_d2) continue;
         const double r = std::sqrt(d2[j]);
-        const double w = w_src[i] * kernel_weight(cfg.kernel, r, cfg.kernel_scale_m);
+        const double w = w_src[i] * robust_weight(cfg.kernel, r, cfg.kernel_scale_m);
         buf.push_back({s, target.points()[idx[j]], w});
         sw += w;
         sum_r2 += w * d2[j];

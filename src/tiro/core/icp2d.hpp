@@ -11,6 +11,9 @@ namespace tiro {
 
 enum class RobustKernel { kNone, kHuber, kCauchy };
 
+/// IRLS weight of a residual r (metres) under the kernel with scale c.
+double robust_weight(RobustKernel kernel, double r, double c);
+
 struct IcpConfig {
   /// Voxel size for both clouds, metres. Default 1.0 (Table I); 0.25..3.
   double voxel_m = 1.0;

@@ -12,6 +12,10 @@
 
 namespace tiro::io {
 
+inline const EnumNames<RobustKernel> kKernelNames = {{"none", RobustKernel::kNone},
+                                                     {"huber", RobustKernel::kHuber},
+                                                     {"cauchy", RobustKernel::kCauchy}};
+
 template <typename V>
 void visit_odometry_config(OdometryConfig& c, V& v) {
   v.section("imu", [&](auto& s) {
@@ -53,10 +57,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("voxel_m", c.icp.voxel_m);
     s.field("knn", c.icp.knn);
     s.field("max_correspondence_m", c.icp.max_correspondence_m);
-    s.field_enum("kernel", c.icp.kernel,
-                 EnumNames<RobustKernel>{{"none", RobustKernel::kNone},
-                                         {"huber", RobustKernel::kHuber},
-                                         {"cauchy", RobustKernel::kCauchy}});
+    s.field_enum("kernel", c.icp.kernel, kKernelNames);
     s.field("kernel_scale_m", c.icp.kernel_scale_m);
     s.field("prior_weight", c.icp.prior_weight);
     s.field("max_iterations", c.icp.max_iterations);
@@ -80,10 +81,7 @@ void visit_cfear_config(CfearConfig& c, V& v) {
     s.field("keyframes", c.keyframes);
     s.field("keyframe_distance_m", c.keyframe_distance_m);
     s.field("keyframe_rotation_deg", c.keyframe_rotation_deg);
-    s.field_enum("kernel", c.kernel,
-                 EnumNames<RobustKernel>{{"none", RobustKernel::kNone},
-                                         {"huber", RobustKernel::kHuber},
-                                         {"cauchy", RobustKernel::kCauchy}});
+    s.field_enum("kernel", c.kernel, kKernelNames);
     s.field("kernel_scale_m", c.kernel_scale_m);
     s.field("max_iterations", c.max_iterations);
   });
