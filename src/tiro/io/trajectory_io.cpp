@@ -92,15 +92,11 @@ struct TrajectoryWriter::Impl {
 };
 
 TrajectoryWriter::TrajectoryWriter(const std::string& path, TrajectoryFormat format)
-    : impl_(new Impl{std::fopen(path.c_str(), "w"), format, path}) {
-  if (!impl_->file) {
-    delete impl_;
-    throw InputError(path, "cannot open for writing");
-  }
+    : impl_(std::make_unique<Impl>(Impl{std::fopen(path.c_str(), "w"), format, path})) {
+  if (!impl_->file) throw InputError(path, "cannot open for writing");
 }
 TrajectoryWriter::~TrajectoryWriter() {
-  std::fclose(impl_->file);
-  delete impl_;
+  if (impl_->file) std::fclose(impl_->file);
 }
 void TrajectoryWriter::write(const StampedPose& pose) {
   const std::string line = format_line(pose, impl_->format);

@@ -2,6 +2,7 @@
 // the pyboreas odometry submission (t_us + row-major 3x4 T_k_0, the inverse of KITTI's pose).
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "tiro/core/types.hpp"
@@ -29,7 +30,7 @@ class TrajectoryWriter {
 
  private:
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace tiro::io
