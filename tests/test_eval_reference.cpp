@@ -64,6 +64,8 @@ struct FomoCase {
   double ape, rte100;
 };
 
+void PrintTo(const FomoCase& c, std::ostream* os) { *os << c.estimate << " (" << eval::to_string(c.align) << ")"; }
+
 class FomoSdkReference : public ::testing::TestWithParam<FomoCase> {};
 
 TEST_P(FomoSdkReference, MatchesPublishedNumbers) {
@@ -92,7 +94,11 @@ INSTANTIATE_TEST_SUITE_P(
                       FomoCase{kNov, kGtNov, A::kFull, false, 0.0, 3625, 4.756979, 3.840442},
                       FomoCase{kJan, kGtJan, A::kKabsch, true, -0.4, 12815, 33.184312, 5.112077},
                       FomoCase{kJan, kGtJan, A::kFull, true, -0.4, 12815, 6.809207, 3.652323},
-                      FomoCase{kJan, kGtJan, A::kFull, false, 0.0, 12818, 6.930561, 3.995482}));
+                      FomoCase{kJan, kGtJan, A::kFull, false, 0.0, 12818, 6.930561, 3.995482}),
+    [](const ::testing::TestParamInfo<FomoCase>& info) {
+      return std::string(info.param.gt == kGtNov ? "Nov2024_" : "Jan2025_") + eval::to_string(info.param.align) +
+             (info.param.time_offset ? "_with_time_offset" : "_no_time_offset");
+    });
 
 TEST(FomoSdkReferenceDetail, PerDeltaRmse) {
   eval::EvalOptions opt;
