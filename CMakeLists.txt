@@ -15,7 +15,7 @@ option(TIRO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
-find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
 find_package(PNG REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -46,7 +46,7 @@ target_link_libraries(tiro_sim PUBLIC tiro_core tiro_io)
 
 file(GLOB TIRO_CLI_SRC CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(tiro ${TIRO_CLI_SRC})
-target_link_libraries(tiro PRIVATE tiro_core tiro_io tiro_eval tiro_sim CLI11::CLI11 TBB::tbb)
+target_link_libraries(tiro PRIVATE tiro_core tiro_io tiro_eval tiro_sim CLI11::CLI11 Threads::Threads)
 target_compile_definitions(tiro PRIVATE TIRO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 if(TIRO_BUILD_TESTS)

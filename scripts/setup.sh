@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs tiro's build and run dependencies from Debian 12 packages when any is missing.
 set -euo pipefail
-packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libtbb-dev libpng-dev zlib1g-dev
+packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libpng-dev zlib1g-dev
   libdeflate-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev
   libbenchmark-dev python3-matplotlib)
 missing=()

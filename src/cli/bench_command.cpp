@@ -1,8 +1,5 @@
 // `tiro bench`: methods x simulated sequences, run in parallel, resumable, scored in process,
 // then results.csv and a Markdown report with matplotlib figures.
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +8,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "commands.hpp"
 #include "figures.hpp"
@@ -102,15 +100,16 @@ Runner add_bench_command(CLI::App& app) {
     const int threads = a->jobs > 0 ? a->jobs : int(std::thread::hardware_concurrency());
     std::printf("tiro bench: %zu sequences x %zu methods = %zu runs on %d threads -> %s\n",
                 seqs.size(), methods.size(), jobs.size(), threads, a->out.c_str());
-    tbb::task_arena arena(threads);
-    arena.execute([&] {
-      tbb::parallel_for(std::size_t(0), jobs.size(), std::size_t(1), [&](std::size_t i) {
+    // Workers take jobs in order (sequence-major), so runs finish in protocol order.
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+      for (std::size_t i = next++; i < jobs.size(); i = next++) {
         const Job& job = jobs[i];
         const fs::path dir = fs::path(a->out) / "runs" / job.seq.name() / job.method;
         if (fs::exists(dir / "summary.json")) {
           ++skipped;
           ++done;
-          return;
+          continue;
         }
         auto cfg = sim::make_simulator_config(job.seq.scenario, job.seq.season, job.seq.seed);
         if (job.seq.duration_s > 0) cfg.max_duration_s = job.seq.duration_s;
@@ -141,8 +140,11 @@ Runner add_bench_command(CLI::App& app) {
                     job.seq.name().c_str(), job.method.c_str(),
                     s.eval3d ? s.eval3d->rte100_pct : NAN, s.error.c_str());
         std::fflush(stdout);
-      });
-    });
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int k = 0; k < std::max(1, threads); ++k) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
     // Collect.
     std::ofstream csv(fs::path(a->out) / "results.csv");
     csv << "method,sequence,trajectory,season,seed,rte100_pct,rte100_2d_pct,kitti_t_err_pct,kitti_"
