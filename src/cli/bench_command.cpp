@@ -29,12 +29,14 @@ struct Sequence {
 const char* kSeasons[4] = {"summer", "fall", "winter", "spring"};
 
 // The paper's protocol: 11 Red-like and 9 Orange-like runs over four seasons, distinct seeds.
+// Red and orange runs are interleaved so that an interrupted benchmark still holds complete
+// method sets for both trajectory types; re-running resumes it.
 std::vector<Sequence> paper_protocol() {
   std::vector<Sequence> s;
-  for (int i = 0; i < 11; ++i)
+  for (int i = 0; i < 11; ++i) {
     s.push_back({"red", "red", kSeasons[i % 4], std::uint64_t(1 + i), 0});
-  for (int i = 0; i < 9; ++i)
-    s.push_back({"orange", "orange", kSeasons[(i + 2) % 4], std::uint64_t(101 + i), 0});
+    if (i < 9) s.push_back({"orange", "orange", kSeasons[(i + 2) % 4], std::uint64_t(101 + i), 0});
+  }
   return s;
 }
 
