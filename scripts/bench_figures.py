@@ -154,7 +154,16 @@ def fmt(v, d=2):
 
 
 def write_report(rows, methods, out, seq):
-    lines = ["# tiro benchmark report", "",
+    meta = {}
+    if os.path.exists(os.path.join(out, "bench_meta.json")):
+        import json
+        meta = json.load(open(os.path.join(out, "bench_meta.json")))
+    coverage = ""
+    if meta.get("runs_missing"):
+        coverage = ("**Partial benchmark: %d of %d runs finished** (%d not run yet; `tiro bench --out` on this folder "
+                    "resumes them)." % (meta["runs_expected"] - meta["runs_missing"], meta["runs_expected"],
+                                        meta["runs_missing"]))
+    lines = ["# tiro benchmark report", "", coverage, "",
              "Simulated FoMo-format sequences (tiro's simulator), scored with FoMo's RTE on consecutive 100 m "
              "segments (kabsch alignment, 3-D) unless stated. `failed` = aborted or final error > 10 % of the "
              "distance travelled. Produced by `tiro bench` from `results.csv` in this folder.", "",
@@ -168,7 +177,7 @@ def write_report(rows, methods, out, seq):
             return float(np.median(v)) if v else float("nan")
         nf = lambda traj: sum(int(r["failed"]) for r in rows if r["method"] == m and r["trajectory"] == traj)
         nt = lambda traj: sum(1 for r in rows if r["method"] == m and r["trajectory"] == traj)
-        lines.append("| %s | %s | %s | %s | %s | %d/%d, %d/%d | %s |" % (
+        lines.append("| %s | %s | %s | %s | %s | %d/%d red, %d/%d orange | %s |" % (
             m, fmt(med("red", "rte100_pct")), fmt(med("orange", "rte100_pct")), fmt(med("orange", "rte100_2d_pct")),
             fmt(med("orange", "kitti_t_err_pct")), nf("red"), nt("red"), nf("orange"), nt("orange"),
             fmt(med("red", "median_ms_per_scan"))))

@@ -66,7 +66,7 @@ void write_truth_csv(const sim::Simulator& s, const std::string& path) {
 Runner add_bench_command(CLI::App& app) {
   struct Args {
     std::string out = "out/bench";
-    bool quick = false, no_report = false;
+    bool quick = false, no_report = false, report_only = false;
     std::vector<std::string> methods;
     int jobs = 0;
   };
@@ -81,6 +81,8 @@ Runner add_bench_command(CLI::App& app) {
       ->check(CLI::IsMember(all_method_names()));
   cmd->add_option("--jobs", a->jobs, "parallel runs (default: number of cores)");
   cmd->add_flag("--no-report", a->no_report, "skip the figures and report");
+  cmd->add_flag("--report-only", a->report_only,
+                "run nothing: collect the finished runs of OUT into results.csv and the report");
   return [a]() {
     namespace fs = std::filesystem;
     std::vector<std::string> methods = a->methods;
@@ -105,7 +107,7 @@ Runner add_bench_command(CLI::App& app) {
     // Workers take jobs in order (sequence-major), so runs finish in protocol order.
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
-      for (std::size_t i = next++; i < jobs.size(); i = next++) {
+      for (std::size_t i = next++; i < jobs.size() && !a->report_only; i = next++) {
         const Job& job = jobs[i];
         const fs::path dir = fs::path(a->out) / "runs" / job.seq.name() / job.method;
         if (fs::exists(dir / "summary.json")) {
@@ -161,7 +163,7 @@ Runner add_bench_command(CLI::App& app) {
         std::ifstream in(dir / "summary.json");
         j = nlohmann::json::parse(in);
       } catch (...) {
-        ++missing;
+        ++missing;  // not run yet (or interrupted): left out of results.csv
         continue;
       }
       const double len = j.contains("eval_3d") ? num(j["eval_3d"], "ref_path_length_m") : NAN;
@@ -184,8 +186,15 @@ Runner add_bench_command(CLI::App& app) {
     std::printf(
         "tiro bench: %zu runs (%d resumed), %d failed/diverged, %d missing -> %s/results.csv\n",
         jobs.size(), skipped.load(), failed_runs, missing, a->out.c_str());
+    std::ofstream(fs::path(a->out) / "bench_meta.json")
+        << nlohmann::json{{"protocol", a->quick ? "quick" : "paper"},
+                          {"runs_expected", jobs.size()},
+                          {"runs_missing", missing},
+                          {"methods", methods},
+                          {"sequences", seqs.size()}}
+               .dump(2);
     if (!a->no_report && !run_figure_script({"bench", a->out})) return 1;
-    return missing == 0 ? 0 : 1;
+    return (missing == 0 || a->report_only) ? 0 : 1;
   };
 }
 
