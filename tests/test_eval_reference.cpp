@@ -18,15 +18,18 @@ void expect_rel(double value, double reference, double rel_tol, const std::strin
   EXPECT_LE(std::abs(value - reference), rel_tol * std::abs(reference))
       << what << ": " << value << " vs reference " << reference;
 }
-}  // namespace
-
-TEST(KittiDevkit, Orb00MatchesOfficialNumbers) {
-  const auto gt = load("eval/kitti/KITTI_00_gt.txt", io::TrajectoryFormat::kKitti);
-  const auto est = load("eval/kitti/KITTI_00_ORB.txt", io::TrajectoryFormat::kKitti);
+// KITTI files carry no stamps: associate by index, no alignment (the devkit's setting).
+eval::EvalResult evaluate_kitti_00(const std::string& estimate) {
   eval::EvalOptions opt;
   opt.alignment = eval::Alignment::kNone;
   opt.associate_by_index = true;
-  const auto r = eval::evaluate(gt, est, opt);
+  return eval::evaluate(load("eval/kitti/KITTI_00_gt.txt", io::TrajectoryFormat::kKitti),
+                        load("eval/kitti/" + estimate, io::TrajectoryFormat::kKitti), opt);
+}
+}  // namespace
+
+TEST(KittiDevkit, Orb00MatchesOfficialNumbers) {
+  const auto r = evaluate_kitti_00("KITTI_00_ORB.txt");
   EXPECT_EQ(r.kitti.segments, 3283);
   expect_rel(r.kitti.t_err_pct, 0.699734, 1e-4, "t_err");
   expect_rel(r.kitti.r_err_deg_per_100m, 0.253352, 3e-3, "r_err");
@@ -44,12 +47,7 @@ TEST(KittiDevkit, Orb00MatchesOfficialNumbers) {
 }
 
 TEST(KittiDevkit, SptamScoresWithoutPublishedNumbers) {
-  const auto gt = load("eval/kitti/KITTI_00_gt.txt", io::TrajectoryFormat::kKitti);
-  const auto est = load("eval/kitti/KITTI_00_SPTAM.txt", io::TrajectoryFormat::kKitti);
-  eval::EvalOptions opt;
-  opt.alignment = eval::Alignment::kNone;
-  opt.associate_by_index = true;
-  const auto r = eval::evaluate(gt, est, opt);
+  const auto r = evaluate_kitti_00("KITTI_00_SPTAM.txt");
   EXPECT_EQ(r.kitti.segments, 3283);
   EXPECT_TRUE(std::isfinite(r.kitti.t_err_pct));
   EXPECT_GT(r.kitti.t_err_pct, 0.0);
