@@ -58,10 +58,6 @@ def segment_errors(al, delta=100.0):
     return np.array(t), np.array(err)
 
 
-def short_segment_errors(al, delta=20.0):
-    return segment_errors(al, delta)
-
-
 def fig_boxplot(rows, methods, out):
     fig, ax = plt.subplots(figsize=(max(8, 1.2 * len(methods)), 4.5))
     pos, data, colors = [], [], []
@@ -137,7 +133,7 @@ def fig_tilt_errors(methods, out, seq):
         al = load_aligned(os.path.join(out, "runs", seq, m, "aligned.csv"))
         if al is None:
             continue
-        t, e = short_segment_errors(al)
+        t, e = segment_errors(al, 20.0)
         if len(t):
             axs[1].plot(t - t0, e, ".-", lw=0.8, ms=3, label=m)
     axs[1].set_yscale("log")

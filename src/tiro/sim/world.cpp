@@ -220,8 +220,8 @@ bool World::terrain_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
                         RayHit& hit) const {
   // March in steps of one terrain cell and refine the first crossing by bisection.
   const double step = terrain.cell_m();
-  double prev_t = 0, prev_gap = o.z() - terrain.height(o.x(), o.y());
-  if (prev_gap < 0) return false;  // origin below ground (should not happen)
+  double prev_t = 0;
+  if (o.z() < terrain.height(o.x(), o.y())) return false;  // origin below ground (should not happen)
   const double top = terrain.max_height();
   for (double t = step; t <= max_r + 1e-9; t += step) {
     const Eigen::Vector3d q = o + t * d;
@@ -239,7 +239,6 @@ bool World::terrain_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, doub
       return true;
     }
     prev_t = t;
-    prev_gap = gap;
   }
   return false;
 }
