@@ -26,6 +26,7 @@ submaps:
   tilt_proximity: true             # false = plain nearest submap (ablation)
   max_submaps: 64                  # memory bound
   on_no_submap: nearest_with_tilt_filter   # or reset_velocity (the paper's literal reading)
+  fallback_radius_m: 40            # m; nearest submap for the scan that leaves r_submap (>= r_submap_m)
 registration:
   voxel_m: 1                       # Table I, d_voxel
   knn: 4                           # Table I, k_nn

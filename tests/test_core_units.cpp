@@ -211,10 +211,18 @@ TEST(SubmapStore, TiltProximityPicksTheLevelSubmapAndRejectsTheTiltedOne) {
   Submap* s = store.lookup(query);
   ASSERT_NE(s, nullptr);
   EXPECT_EQ(s->id, a);  // the tilted one is nearer but 6 deg off
-  EXPECT_EQ(store.lookup(query, /*check_tilt=*/false)->id, b);
-  // Beyond r_submap nothing matches.
+  EXPECT_EQ(store.lookup_fallback(query)->id, b);
+  // Just beyond r_submap (the scan that leaves a submap) only the fallback finds one: the
+  // nearest anchor, 21 m away.
+  query.translation() << 23, 0, 0;
+  query.linear().setIdentity();
+  EXPECT_EQ(store.lookup(query), nullptr);
+  ASSERT_NE(store.lookup_fallback(query), nullptr);
+  EXPECT_EQ(store.lookup_fallback(query)->id, b);
+  // Beyond the fallback radius nothing matches.
   query.translation() << 50, 0, 0;
   EXPECT_EQ(store.lookup(query), nullptr);
+  EXPECT_EQ(store.lookup_fallback(query), nullptr);
   // Memory bound: never more than max_submaps.
   SubmapConfig small;
   small.max_submaps = 3;

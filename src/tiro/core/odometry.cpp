@@ -161,7 +161,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   Submap* submap = submaps_.lookup(T_pred);
   bool fallback = false;
   if (!submap && have_pose_ && cfg_.on_no_submap == NoSubmapPolicy::kNearestWithTiltFilter) {
-    submap = submaps_.lookup(T_pred, /*check_tilt=*/false);
+    submap = submaps_.lookup_fallback(T_pred);
     fallback = submap != nullptr;
   }
   d.ms_lookup = ms_since(t);

@@ -43,10 +43,10 @@ enum class NoSubmapPolicy {
   /// reset and the scan starts a new submap. The literal reading of the paper; every such scan
   /// loses one sweep of motion (~0.3 m at 1.3 m/s), which adds up where the tilt keeps changing.
   kResetVelocity,
-  /// The scan is registered against the NEAREST submap within r_submap whatever its tilt, with
-  /// the tilt filter removing the points whose height differs (which is what the filter is
-  /// for), from the constant-velocity prior; it then starts a new submap at its own tilt.
-  /// Falls back to kResetVelocity when no submap is within r_submap at all.
+  /// The scan is registered against the NEAREST submap within fallback_radius_m whatever its
+  /// tilt, with the tilt filter removing the points whose height differs (which is what the
+  /// filter is for), from the constant-velocity prior; it then starts a new submap at its own
+  /// tilt (or distance). Falls back to kResetVelocity when no submap is that close at all.
   kNearestWithTiltFilter,
 };
 

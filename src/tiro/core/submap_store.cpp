@@ -18,12 +18,23 @@ bool SubmapStore::compatible(const Submap& s, const Eigen::Isometry3d& T, bool c
          tilt_between(s.T_world_anchor.linear(), T.linear()) < deg2rad(cfg_.theta_tilt_deg);
 }
 
-Submap* SubmapStore::lookup(const Eigen::Isometry3d& T, bool check_tilt) {
+Submap* SubmapStore::lookup(const Eigen::Isometry3d& T) {
+  return closest(T, cfg_.r_submap_m, cfg_.tilt_proximity);
+}
+
+Submap* SubmapStore::lookup_fallback(const Eigen::Isometry3d& T) {
+  return closest(T, cfg_.fallback_radius_m, false);
+}
+
+Submap* SubmapStore::closest(const Eigen::Isometry3d& T, double radius_m, bool check_tilt) {
   Submap* best = nullptr;
   double best_d = std::numeric_limits<double>::infinity();
   for (auto& s : submaps_) {
-    if (!compatible(*s, T, check_tilt && cfg_.tilt_proximity)) continue;
     const double d = (s->T_world_anchor.translation() - T.translation()).norm();
+    if (d > radius_m) continue;
+    if (check_tilt &&
+        tilt_between(s->T_world_anchor.linear(), T.linear()) >= deg2rad(cfg_.theta_tilt_deg))
+      continue;
     if (d < best_d) {
       best_d = d;
       best = s.get();

@@ -23,6 +23,12 @@ struct SubmapConfig {
   bool tilt_proximity = true;
   /// Memory bound: when exceeded, the submap farthest from the current position is dropped.
   int max_submaps = 64;
+  /// Search radius of the fallback lookup (NoSubmapPolicy::kNearestWithTiltFilter), metres.
+  /// The scan that first leaves r_submap of the current submap has, by construction, no submap
+  /// within r_submap yet (its own starts at insert); without a wider fallback it would lose one
+  /// sweep of motion every r_submap metres (a 2 % scale error at 1.6 m/s, 6 % at 5 m/s).
+  /// Default 40 (2 r_submap, well inside the 100 m sensing range); must be >= r_submap_m.
+  double fallback_radius_m = 40.0;
 };
 
 struct Submap {
@@ -37,9 +43,12 @@ struct Submap {
 class SubmapStore {
  public:
   SubmapStore(SubmapConfig cfg, double voxel_m) : cfg_(cfg), voxel_m_(voxel_m) {}
-  /// The submap to register against for a scan predicted at T_world_radar, or nullptr.
-  /// check_tilt = false ignores theta_tilt (the fallback of NoSubmapPolicy).
-  Submap* lookup(const Eigen::Isometry3d& T_world_radar, bool check_tilt = true);
+  /// The submap to register against for a scan predicted at T_world_radar, or nullptr: the
+  /// closest within r_submap (and theta_tilt when tilt_proximity is on).
+  Submap* lookup(const Eigen::Isometry3d& T_world_radar);
+  /// The fallback of NoSubmapPolicy::kNearestWithTiltFilter: the closest submap within
+  /// fallback_radius_m, whatever its tilt, or nullptr.
+  Submap* lookup_fallback(const Eigen::Isometry3d& T_world_radar);
   /// Merges points (radar frame at T_world_radar) into `matched` when the pose is still within
   /// r_submap and theta_tilt of its anchor; otherwise starts a new submap there.
   /// Returns the id of the submap that received the scan.
@@ -50,6 +59,7 @@ class SubmapStore {
 
  private:
   bool compatible(const Submap& s, const Eigen::Isometry3d& T_world_radar, bool check_tilt) const;
+  Submap* closest(const Eigen::Isometry3d& T_world_radar, double radius_m, bool check_tilt);
   SubmapConfig cfg_;
   double voxel_m_;
   int next_id_ = 0;

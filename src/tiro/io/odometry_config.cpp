@@ -71,6 +71,8 @@ void validate(const OdometryConfig& c) {
   req(c.submaps.r_submap_m > 0, "submaps.r_submap_m must be > 0");
   req(c.submaps.theta_tilt_deg > 0, "submaps.theta_tilt_deg must be > 0");
   req(c.submaps.max_submaps >= 1, "submaps.max_submaps must be >= 1");
+  req(c.submaps.fallback_radius_m >= c.submaps.r_submap_m,
+      "submaps.fallback_radius_m must be >= submaps.r_submap_m");
   req(c.icp.voxel_m > 0, "registration.voxel_m must be > 0");
   req(c.icp.knn >= 1 && c.icp.knn <= 16, "registration.knn must be in 1..16");
   req(c.icp.max_correspondence_m > 0, "registration.max_correspondence_m must be > 0");

@@ -59,6 +59,7 @@ void visit_simulator_config(SimulatorConfig& c, V& v) {
   v.section("radar", [&](auto& r) {
     r.field("azimuths", c.radar.azimuths);
     r.field("rotation_hz", c.radar.rotation_hz);
+    r.field("encoder_per_rev", c.radar.encoder_per_rev);
     r.field("bins", c.radar.bins);
     r.field("bin_m", c.radar.bin_m);
     r.field("simulated_range_m", c.radar.simulated_range_m);
@@ -66,17 +67,28 @@ void visit_simulator_config(SimulatorConfig& c, V& v) {
     r.field("horizontal_rays", c.radar.horizontal_rays);
     r.field("elevation_offsets_deg", c.radar.elevation_offsets_deg);
     r.field("vertical_hpbw_deg", c.radar.vertical_hpbw_deg);
+    r.field("ground_clutter_db", c.radar.ground_clutter_db);
+    r.field("ground_extent_max_m", c.radar.ground_extent_max_m);
+    r.field("compression_knee_counts", c.radar.compression_knee_counts);
+    r.field("compression_headroom_counts", c.radar.compression_headroom_counts);
     r.field("power_scale", c.radar.power_scale);
     r.field("range_exponent", c.radar.range_exponent);
     r.field("noise_floor_counts", c.radar.noise_floor_counts);
     r.field("noise_floor_slope_per_m", c.radar.noise_floor_slope_per_m);
+    r.field("noise_floor_min_counts", c.radar.noise_floor_min_counts);
     r.field("noise_std_counts", c.radar.noise_std_counts);
+    r.field("noise_correlation_bins", c.radar.noise_correlation_bins);
     r.field("spread_sigma_bins", c.radar.spread_sigma_bins);
     r.field("sidelobe_db", c.radar.sidelobe_db);
+    r.field("sidelobe_bins", c.radar.sidelobe_bins);
+    r.field("leakage_counts", c.radar.leakage_counts);
+    r.field("leakage_range_m", c.radar.leakage_range_m);
     r.field("speckle", c.radar.speckle);
     r.field("multipath_ghost", c.radar.multipath_ghost);
+    r.field("multipath_db", c.radar.multipath_db);
     r.field("doppler_shift", c.radar.doppler_shift);
     r.field("doppler_beta_s", c.radar.doppler_beta_s);
+    r.field("timestamp_jitter_us", c.radar.timestamp_jitter_us);
   });
   v.section("imu", [&](auto& i) {
     i.field("noise", c.imu.enabled);
