@@ -170,7 +170,7 @@ TEST(Icp2D, RecoversAKnownTransformDespiteOutliers) {
   IcpConfig cfg;
   for (int i = 0; i < 40; ++i) source.emplace_back(U(rng), U(rng));  // outliers
   std::vector<double> w(source.size(), 1.0);
-  cfg.prior_weight = 0.0;  // the default knn (4) and Cauchy kernel, no pull towards the guess
+  cfg.prior_term = false;  // the default knn (4) and Cauchy kernel, no pull towards the guess
   const auto r = register_icp_2d(source, w, index, Eigen::Isometry2d::Identity(), cfg);
   ASSERT_TRUE(r.success) << r.failure;
   EXPECT_NEAR(r.T_target_source.translation().x(), 0.6, 0.02);

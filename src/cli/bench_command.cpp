@@ -1,6 +1,7 @@
 // `tiro bench`: methods x simulated sequences, run in parallel, resumable, scored in process,
 // then results.csv and a Markdown report with matplotlib figures.
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -104,46 +105,81 @@ Runner add_bench_command(CLI::App& app) {
     const int threads = a->jobs > 0 ? a->jobs : int(std::thread::hardware_concurrency());
     std::printf("tiro bench: %zu sequences x %zu methods = %zu runs on %d threads -> %s\n",
                 seqs.size(), methods.size(), jobs.size(), threads, a->out.c_str());
-    // Workers take jobs in order (sequence-major), so runs finish in protocol order.
+    // One worker task per sequence: the sequence is simulated once and streamed into every
+    // method that has not finished on it yet (the simulator costs more than the methods).
+    // Tasks are taken in protocol order, so runs finish in that order.
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
-      for (std::size_t i = next++; i < jobs.size() && !a->report_only; i = next++) {
-        const Job& job = jobs[i];
-        const fs::path dir = fs::path(a->out) / "runs" / job.seq.name() / job.method;
-        if (fs::exists(dir / "summary.json")) {
-          ++skipped;
-          ++done;
-          continue;
+      for (std::size_t i = next++; i < seqs.size() && !a->report_only; i = next++) {
+        const Sequence& seq = seqs[i];
+        const fs::path seq_dir = fs::path(a->out) / "runs" / seq.name();
+        std::vector<std::string> todo;
+        for (const auto& m : methods) {
+          if (fs::exists(seq_dir / m / "summary.json")) {
+            ++skipped;
+            ++done;
+          } else {
+            todo.push_back(m);
+          }
         }
-        auto cfg = sim::make_simulator_config(job.seq.scenario, job.seq.season, job.seq.seed);
-        if (job.seq.duration_s > 0) cfg.max_duration_s = job.seq.duration_s;
+        if (todo.empty()) continue;
+        auto cfg = sim::make_simulator_config(seq.scenario, seq.season, seq.seed);
+        if (seq.duration_s > 0) cfg.max_duration_s = seq.duration_s;
         sim::Simulator simulator(cfg);
-        const fs::path seq_dir = fs::path(a->out) / "runs" / job.seq.name();
         fs::create_directories(seq_dir);
         if (!fs::exists(seq_dir / "truth.csv"))
           write_truth_csv(simulator, (seq_dir / "truth.csv").string());
-        RunOptions opt;
-        opt.method = job.method;
-        opt.progress = false;
-        opt.print_config = false;
-        const fs::path tmp = dir.string() + ".partial";
-        fs::remove_all(tmp);
-        RunSummary s;
-        try {
-          s = run_pipeline(simulator, opt, tmp.string());
-        } catch (const std::exception& e) {
-          s.error = e.what();
-          fs::create_directories(tmp);
-          std::ofstream(tmp / "summary.json")
-              << nlohmann::json{{"method", job.method}, {"error", s.error}}.dump(2);
+        std::vector<std::unique_ptr<MethodRun>> runs(todo.size());
+        std::vector<std::string> errors(todo.size());
+        for (std::size_t k = 0; k < todo.size(); ++k) {
+          RunOptions opt;
+          opt.method = todo[k];
+          opt.progress = false;
+          opt.print_config = false;
+          const fs::path tmp = (seq_dir / todo[k]).string() + ".partial";
+          fs::remove_all(tmp);
+          try {
+            runs[k] = std::make_unique<MethodRun>(simulator, opt, tmp.string());
+          } catch (const std::exception& e) {
+            errors[k] = e.what();
+          }
         }
-        fs::remove_all(dir);
-        fs::rename(tmp, dir);  // a run counts as finished only once complete
-        std::lock_guard<std::mutex> lock(print_mutex);
-        std::printf("[%3d/%zu] %-22s %-20s RTE %6.2f %%  %s\n", ++done, jobs.size(),
-                    job.seq.name().c_str(), job.method.c_str(),
-                    s.eval3d ? s.eval3d->rte100_pct : NAN, s.error.c_str());
-        std::fflush(stdout);
+        try {
+          const std::vector<ImuSample> imu = simulator.imu();
+          for (std::size_t n = 0; n < simulator.num_scans(); ++n) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const PolarScan scan = simulator.scan(n);
+            const double sim_ms =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count();
+            for (auto& r : runs)
+              if (r) r->feed(scan, imu, sim_ms);
+          }
+        } catch (const std::exception& e) {
+          for (auto& r : runs)
+            if (r) r->stop(e.what());
+        }
+        for (std::size_t k = 0; k < todo.size(); ++k) {
+          const fs::path dir = seq_dir / todo[k];
+          const fs::path tmp = dir.string() + ".partial";
+          RunSummary s;
+          if (runs[k]) {
+            s = runs[k]->finish(simulator);
+            runs[k].reset();
+          } else {
+            s.error = errors[k];
+            fs::create_directories(tmp);
+            std::ofstream(tmp / "summary.json")
+                << nlohmann::json{{"method", todo[k]}, {"error", s.error}}.dump(2);
+          }
+          fs::remove_all(dir);
+          fs::rename(tmp, dir);  // a run counts as finished only once complete
+          std::lock_guard<std::mutex> lock(print_mutex);
+          std::printf("[%3d/%zu] %-22s %-20s RTE %6.2f %%  %s\n", ++done, jobs.size(),
+                      seq.name().c_str(), todo[k].c_str(), s.eval3d ? s.eval3d->rte100_pct : NAN,
+                      s.error.c_str());
+          std::fflush(stdout);
+        }
       }
     };
     std::vector<std::thread> pool;

@@ -71,81 +71,93 @@ eval::EvalResult evaluate_run(const Trajectory& gt, const Trajectory& est, bool 
   return eval::evaluate(gt, est, o);
 }
 
-RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt,
-                        const std::string& out_dir) {
+struct MethodRun::Impl {
+  std::string out_dir;
+  RunSummary sum;
+  std::unique_ptr<OdometryMethod> method;
+  io::TrajectoryWriter tum, kitti;
+  std::FILE* diag = nullptr;
+  Trajectory est;
+  std::vector<double> proc_ms, decode_ms;
+  std::size_t next_imu = 0;
+  Impl(const std::string& dir)
+      : out_dir(dir),
+        tum((std::filesystem::path(dir) / "trajectory.tum").string(), io::TrajectoryFormat::kTum),
+        kitti((std::filesystem::path(dir) / "trajectory.kitti").string(),
+              io::TrajectoryFormat::kKitti) {}
+};
+
+MethodRun::MethodRun(const io::SequenceSource& src, const RunOptions& opt,
+                     const std::string& out_dir) {
   namespace fs = std::filesystem;
   fs::create_directories(out_dir);
   std::string cfg_yaml;
-  const auto method = make_method(opt, src, &cfg_yaml);
+  auto method = make_method(opt, src, &cfg_yaml);  // throws ConfigError before any output
+  impl_ = std::make_unique<Impl>(out_dir);
+  impl_->method = std::move(method);
   std::ofstream(fs::path(out_dir) / "config.yaml") << cfg_yaml;
   if (opt.print_config)
     std::fprintf(stderr, "effective configuration (%s):\n%s", opt.method.c_str(), cfg_yaml.c_str());
-
-  RunSummary sum;
-  sum.method = opt.method;
-  sum.sequence = src.name();
-  OdometryMethod& odom = *method;
-  io::TrajectoryWriter tum((fs::path(out_dir) / "trajectory.tum").string(),
-                           io::TrajectoryFormat::kTum);
-  io::TrajectoryWriter kitti((fs::path(out_dir) / "trajectory.kitti").string(),
-                             io::TrajectoryFormat::kKitti);
-  std::FILE* diag = std::fopen((fs::path(out_dir) / "diagnostics.csv").c_str(), "w");
-  if (!diag)
-    throw io::InputError((fs::path(out_dir) / "diagnostics.csv").string(),
-                         "cannot open for writing");
+  impl_->sum.method = opt.method;
+  impl_->sum.sequence = src.name();
+  const fs::path diag_path = fs::path(out_dir) / "diagnostics.csv";
+  impl_->diag = std::fopen(diag_path.c_str(), "w");
+  if (!impl_->diag) throw io::InputError(diag_path.string(), "cannot open for writing");
   std::fprintf(
-      diag,
+      impl_->diag,
       "scan,t_s,status,features,after_tilt_filter,source_voxels,submap_points,icp_iterations,"
       "icp_correspondences,icp_rmse_m,matched_submap,inserted_submap,submaps,ms_decode,ms_features,"
       "ms_deskew,ms_lookup,ms_filter,ms_icp,ms_update,ms_total\n");
-  Trajectory est;
-  std::vector<double> proc_ms, decode_ms;
-  try {
-    const std::vector<ImuSample> imu = src.imu();
-    std::size_t next_imu = 0;
-    ProgressBar bar(opt.method + " " + src.name(), src.num_scans(), opt.progress);
-    for (std::size_t i = 0; i < src.num_scans(); ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const PolarScan scan = src.scan(i);
-      const double dec =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      // Feed the IMU up to the end of this sweep (plus one sample for interpolation).
-      const std::int64_t end_us = scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.back();
-      while (next_imu < imu.size() && imu[next_imu].t_us <= end_us) odom.add_imu(imu[next_imu++]);
-      if (next_imu < imu.size()) odom.add_imu(imu[next_imu++]);
-      const ScanResult r = odom.add_scan(scan);
-      const auto& d = r.diag;
-      tum.write(r.pose);
-      kitti.write(r.pose);
-      est.push_back(r.pose);
-      if (d.status != ScanStatus::kImuNotReady) {
-        proc_ms.push_back(d.ms_total);
-        decode_ms.push_back(dec);
-      }
-      sum.registration_failures += d.status == ScanStatus::kRegistrationFailed;
-      sum.no_submap += d.status == ScanStatus::kNoSubmap;
-      ++sum.scans;
-      std::fprintf(
-          diag,
-          "%zu,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
-          i, r.pose.t_s, to_string(d.status), d.features, d.after_tilt_filter, d.source_voxels,
-          d.submap_points, d.icp_iterations, d.icp_correspondences, d.icp_rmse_m, d.matched_submap,
-          d.inserted_submap, d.submaps, dec, d.ms_features, d.ms_deskew, d.ms_lookup, d.ms_filter,
-          d.ms_icp, d.ms_update, d.ms_total);
-      char extra[64];
-      std::snprintf(extra, sizeof extra, "%.1f ms/scan", d.ms_total);
-      bar.update(i + 1, extra);
-    }
-  } catch (const io::InputError& e) {
-    sum.error = e.what();
+}
+
+MethodRun::~MethodRun() {
+  if (impl_ && impl_->diag) std::fclose(impl_->diag);
+}
+
+double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
+                       double decode_ms) {
+  Impl& m = *impl_;
+  OdometryMethod& odom = *m.method;
+  // Feed the IMU up to the end of this sweep (plus one sample for interpolation).
+  const std::int64_t end_us = scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.back();
+  while (m.next_imu < imu.size() && imu[m.next_imu].t_us <= end_us) odom.add_imu(imu[m.next_imu++]);
+  if (m.next_imu < imu.size()) odom.add_imu(imu[m.next_imu++]);
+  const ScanResult r = odom.add_scan(scan);
+  const auto& d = r.diag;
+  m.tum.write(r.pose);
+  m.kitti.write(r.pose);
+  m.est.push_back(r.pose);
+  if (d.status != ScanStatus::kImuNotReady) {
+    m.proc_ms.push_back(d.ms_total);
+    m.decode_ms.push_back(decode_ms);
   }
-  std::fclose(diag);
-  sum.warnings = odom.warnings();
-  sum.median_ms_per_scan = percentile(proc_ms, 0.5);
-  sum.p99_ms_per_scan = percentile(proc_ms, 0.99);
-  sum.decode_ms_median = percentile(decode_ms, 0.5);
+  m.sum.registration_failures += d.status == ScanStatus::kRegistrationFailed;
+  m.sum.no_submap += d.status == ScanStatus::kNoSubmap;
+  std::fprintf(
+      m.diag,
+      "%d,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+      m.sum.scans, r.pose.t_s, to_string(d.status), d.features, d.after_tilt_filter,
+      d.source_voxels, d.submap_points, d.icp_iterations, d.icp_correspondences, d.icp_rmse_m,
+      d.matched_submap, d.inserted_submap, d.submaps, decode_ms, d.ms_features, d.ms_deskew,
+      d.ms_lookup, d.ms_filter, d.ms_icp, d.ms_update, d.ms_total);
+  ++m.sum.scans;
+  return d.ms_total;
+}
+
+void MethodRun::stop(const std::string& error) { impl_->sum.error = error; }
+
+RunSummary MethodRun::finish(const io::SequenceSource& src) {
+  namespace fs = std::filesystem;
+  Impl& m = *impl_;
+  RunSummary& sum = m.sum;
+  std::fclose(m.diag);
+  m.diag = nullptr;
+  sum.warnings = m.method->warnings();
+  sum.median_ms_per_scan = percentile(m.proc_ms, 0.5);
+  sum.p99_ms_per_scan = percentile(m.proc_ms, 0.99);
+  sum.decode_ms_median = percentile(m.decode_ms, 0.5);
   sum.peak_rss_mb = peak_rss_mb();
-  if (!est.empty()) {
+  if (!m.est.empty()) {
     std::optional<Trajectory> gt;
     try {
       gt = src.ground_truth();
@@ -154,13 +166,14 @@ RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt,
     }
     if (gt) {
       try {
-        sum.eval3d = evaluate_run(*gt, est, false);
-        sum.eval2d = evaluate_run(*gt, est, true);
+        sum.eval3d = evaluate_run(*gt, m.est, false);
+        sum.eval2d = evaluate_run(*gt, m.est, true);
       } catch (const std::invalid_argument& e) {
         sum.warnings.push_back(std::string("evaluation failed: ") + e.what());
       }
     }
   }
+  const std::string& out_dir = m.out_dir;
   if (sum.eval2d) {
     // Aligned, associated positions for figures (horizontal evaluation).
     std::ofstream f(fs::path(out_dir) / "aligned.csv");
@@ -201,6 +214,29 @@ RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt,
   }
   std::ofstream(fs::path(out_dir) / "summary.json") << j.dump(2) << "\n";
   return sum;
+}
+
+
+RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt,
+                        const std::string& out_dir) {
+  MethodRun run(src, opt, out_dir);
+  try {
+    const std::vector<ImuSample> imu = src.imu();
+    ProgressBar bar(opt.method + " " + src.name(), src.num_scans(), opt.progress);
+    for (std::size_t i = 0; i < src.num_scans(); ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const PolarScan scan = src.scan(i);
+      const double dec =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms = run.feed(scan, imu, dec);
+      char extra[64];
+      std::snprintf(extra, sizeof extra, "%.1f ms/scan", ms);
+      bar.update(i + 1, extra);
+    }
+  } catch (const io::InputError& e) {
+    run.stop(e.what());
+  }
+  return run.finish(src);
 }
 
 std::string format_summary(const RunSummary& s) {

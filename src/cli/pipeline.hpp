@@ -37,6 +37,27 @@ std::vector<std::string> all_method_names();
 std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::SequenceSource& src,
                                             std::string* config_yaml);
 
+/// One method's run over a sequence, fed scan by scan, so that several methods can share one
+/// (simulated) stream. Writes the run folder as it goes; finish() scores it and writes
+/// summary.json (and aligned.csv when ground truth exists).
+class MethodRun {
+ public:
+  /// Builds the method and opens the outputs. Throws ConfigError for a bad config.
+  MethodRun(const io::SequenceSource& src, const RunOptions& opt, const std::string& out_dir);
+  ~MethodRun();
+  MethodRun(const MethodRun&) = delete;
+  MethodRun& operator=(const MethodRun&) = delete;
+  /// Feeds the IMU samples up to the end of this sweep, then the scan; returns its ms.
+  double feed(const PolarScan& scan, const std::vector<ImuSample>& imu, double decode_ms);
+  /// Records that the sequence stopped on bad input (the trajectory so far is kept).
+  void stop(const std::string& error);
+  RunSummary finish(const io::SequenceSource& src);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Never throws for bad data inside the sequence: the error is recorded in the summary (and the
 /// trajectory so far is on disk). Throws for a config problem before the run starts.
 RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt,

@@ -64,6 +64,24 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
   std::size_t idx[16];
   double d2[16];
   const double max_d2 = cfg.max_correspondence_m * cfg.max_correspondence_m;
+  // Prior as four virtual pairs around the weighted source centroid: together they carry the
+  // translation information 1/sigma_t^2 and, at distance L = sigma_t/sigma_yaw, the rotation
+  // information 1/sigma_yaw^2, in units where one pair of unit weight counts 1/point_sigma^2.
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  double w_total = 0;
+  for (std::size_t i = 0; i < source.size(); ++i) {
+    centroid += w_src[i] * source[i];
+    w_total += w_src[i];
+  }
+  if (w_total > 0) centroid /= w_total;
+  const double sigma_yaw = std::max(1e-9, deg2rad(cfg.prior_sigma_yaw_deg));
+  const double lever_m = cfg.prior_sigma_m / sigma_yaw;
+  const double w_virtual = (cfg.point_sigma_m * cfg.point_sigma_m) /
+                           (4.0 * std::max(1e-12, cfg.prior_sigma_m * cfg.prior_sigma_m));
+  const Eigen::Vector2d virtual_src[4] = {centroid + Eigen::Vector2d(lever_m, 0),
+                                          centroid - Eigen::Vector2d(lever_m, 0),
+                                          centroid + Eigen::Vector2d(0, lever_m),
+                                          centroid - Eigen::Vector2d(0, lever_m)};
   for (int it = 0; it < cfg.max_iterations; ++it) {
     res.iterations = it + 1;
     // Accumulate weighted means and cross-covariance of the pairs.
@@ -91,12 +109,11 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
       }
     }
     res.correspondences = pairs;
-    if (cfg.prior_weight > 0 && pairs >= cfg.min_correspondences && sw > 0) {
-      const double wv = cfg.prior_weight * sw / 4.0;
-      static const Eigen::Vector2d kVirtual[4] = {{10, 0}, {-10, 0}, {0, 10}, {0, -10}};
-      for (const auto& v : kVirtual) {
-        buf.push_back({res.T_target_source * v, initial * v, wv});
-        sw += wv;
+    const double sw_pairs = sw;
+    if (cfg.prior_term && pairs >= cfg.min_correspondences && sw > 0) {
+      for (const auto& v : virtual_src) {
+        buf.push_back({res.T_target_source * v, initial * v, w_virtual});
+        sw += w_virtual;
       }
     }
     if (pairs < cfg.min_correspondences || sw <= 0) {
@@ -111,7 +128,7 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
     ms /= sw;
     mt /= sw;
     for (const auto& p : buf) H += p.w * (p.s - ms) * (p.t - mt).transpose();
-    res.rmse_m = std::sqrt(sum_r2 / std::max(1e-12, sw));
+    res.rmse_m = std::sqrt(sum_r2 / std::max(1e-12, sw_pairs));
     // Closed-form 2-D rotation maximising sum w (t - mt) . R (s - ms).
     const double dtheta = std::atan2(H(0, 1) - H(1, 0), H(0, 0) + H(1, 1));
     const Eigen::Rotation2Dd dR(dtheta);

@@ -26,13 +26,28 @@ struct IcpConfig {
   /// offers it and it matches the tilt filter's weighting), scale 0.5 m (half a voxel).
   RobustKernel kernel = RobustKernel::kCauchy;
   double kernel_scale_m = 0.5;
-  /// Weight of the prior, as a fraction of the total pair weight. 0 uses the prior only as the
-  /// initial guess (the paper). A small value (default 0.05) adds four virtual pairs, 10 m
-  /// from the scan centre, that tie the result to the prior: where the geometry constrains a
-  /// direction well the data wins, where it does not (corridors, ditches, open snow) the
-  /// registration stays near constant velocity instead of sliding along the degenerate
-  /// direction. Range 0..1.
-  double prior_weight = 0.05;
+  /// The prior (constant velocity + IMU yaw change) as a Gaussian term of the least squares,
+  /// next to the pairs: the estimate is the MAP of "pairs with noise point_sigma_m" and "prior
+  /// with noise prior_sigma_m / prior_sigma_yaw_deg". false uses the prior only as the initial
+  /// guess (the paper's reading). Where the geometry constrains a direction well the data wins;
+  /// where it does not (corridors, ditches, open snow, a scan at a very different tilt that the
+  /// tilt filter has thinned to a few near points) the result stays near the prior instead of
+  /// sliding. Implemented exactly in the closed-form solver as four virtual pairs around the
+  /// scan centroid, at distance prior_sigma_m / prior_sigma_yaw from it.
+  bool prior_term = true;
+  /// Noise of one correspondence, metres. Default 0.5 (half a voxel, the kernel scale);
+  /// 0.05..5. Only the ratios to the prior sigmas matter.
+  double point_sigma_m = 0.5;
+  /// Per-scan error of the constant-velocity translation prior, metres. Default 0.1: a ground
+  /// vehicle changing speed by 2 m/s^2 drifts 6 cm from constant velocity in 0.25 s; slip adds
+  /// to that. 0.01..10 (10 = practically no translation prior).
+  double prior_sigma_m = 0.1;
+  /// Per-scan error of the IMU yaw-change prior, degrees. Default 0.05: the VN-100 class gyro's
+  /// own noise over one sweep is ~0.002 deg, so this mostly covers the residual bias and the
+  /// heading extraction under large roll/pitch. It sets how fast the registration corrects the
+  /// gyro heading: with ~250 source voxels the registration's own yaw noise is a few hundredths
+  /// of a degree on good geometry and ten times that on rough, tilting ground. 0.001..10.
+  double prior_sigma_yaw_deg = 0.05;
   /// Iteration cap and convergence thresholds on the per-iteration update.
   int max_iterations = 40;
   double converged_translation_m = 1e-4;

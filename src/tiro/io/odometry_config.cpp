@@ -23,6 +23,9 @@ OdometryConfig odometry_preset(const std::string& m) {
     c.imu.source = OrientationSource::kNone;
     c.tilt_filter.enabled = false;
     c.submaps.tilt_proximity = false;
+    // No gyro: the yaw prior is a constant yaw rate, which is off by about a degree per sweep
+    // when a turn starts, so the registration must be free to correct it.
+    c.icp.prior_sigma_yaw_deg = 1.0;
   } else if (m == "gyro-prior") {
     // RT&R-style: heading prior from the z-axis gyro alone; flat-world assumption otherwise.
     c.imu.source = OrientationSource::kGyroZ;
@@ -77,6 +80,8 @@ void validate(const OdometryConfig& c) {
   req(c.icp.knn >= 1 && c.icp.knn <= 16, "registration.knn must be in 1..16");
   req(c.icp.max_correspondence_m > 0, "registration.max_correspondence_m must be > 0");
   req(c.icp.kernel_scale_m > 0, "registration.kernel_scale_m must be > 0");
+  req(c.icp.point_sigma_m > 0 && c.icp.prior_sigma_m > 0 && c.icp.prior_sigma_yaw_deg > 0,
+      "registration.point_sigma_m, prior_sigma_m and prior_sigma_yaw_deg must be > 0");
   req(c.icp.max_iterations >= 1, "registration.max_iterations must be >= 1");
 }
 

@@ -60,7 +60,10 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("max_correspondence_m", c.icp.max_correspondence_m);
     s.field_enum("kernel", c.icp.kernel, kKernelNames);
     s.field("kernel_scale_m", c.icp.kernel_scale_m);
-    s.field("prior_weight", c.icp.prior_weight);
+    s.field("prior_term", c.icp.prior_term);
+    s.field("point_sigma_m", c.icp.point_sigma_m);
+    s.field("prior_sigma_m", c.icp.prior_sigma_m);
+    s.field("prior_sigma_yaw_deg", c.icp.prior_sigma_yaw_deg);
     s.field("max_iterations", c.icp.max_iterations);
     s.field("converged_translation_m", c.icp.converged_translation_m);
     s.field("converged_rotation_rad", c.icp.converged_rotation_rad);
