@@ -23,9 +23,11 @@ OdometryConfig odometry_preset(const std::string& m) {
     c.imu.source = OrientationSource::kNone;
     c.tilt_filter.enabled = false;
     c.submaps.tilt_proximity = false;
-    // No gyro: the yaw prior is a constant yaw rate, which is off by about a degree per sweep
-    // when a turn starts, so the registration must be free to correct it.
-    c.icp.prior_sigma_yaw_deg = 1.0;
+    // No gyro: the yaw prior is a constant yaw rate, less certain than a gyro's yaw change.
+    // 0.3 deg per sweep was chosen on one red run (red summer seed 1: 0.35 % RTE; 1 deg gave
+    // 7.1 %, prior as initial guess only 8.4 %): without a rate prior the radar-only heading
+    // wanders in the simulated streets.
+    c.icp.prior_sigma_yaw_deg = 0.3;
   } else if (m == "gyro-prior") {
     // RT&R-style: heading prior from the z-axis gyro alone; flat-world assumption otherwise.
     c.imu.source = OrientationSource::kGyroZ;
