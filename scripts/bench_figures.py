@@ -178,7 +178,7 @@ def write_report(rows, methods, out, seq):
             fmt(med("orange", "kitti_t_err_pct")), nf("red"), nt("red"), nf("orange"), nt("orange"),
             fmt(med("red", "median_ms_per_scan"))))
     if "orora" not in methods:
-        lines.append("| orora | not implemented | not implemented | | | | |")
+        lines.append("| orora | not run in this benchmark | | | | | |")
     lines += ["", "## Figures", "",
               "RTE distribution per method and trajectory type (the paper's Fig. 3):", "", "![box plot](fig_boxplot.png)",
               "", "All methods on one orange-like winter run (Fig. 4):", "", "![trajectories](fig_trajectories.png)", "",

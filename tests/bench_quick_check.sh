@@ -10,7 +10,8 @@ fail() { echo "bench_quick_check: $*" >&2; exit 1; }
 methods=$(tail -n +2 "$out/results.csv" | cut -d, -f1 | sort -u | wc -l)
 rows=$(tail -n +2 "$out/results.csv" | wc -l)
 seqs=$(tail -n +2 "$out/results.csv" | cut -d, -f2 | sort -u | wc -l)
-[ "$methods" -ge 8 ] || fail "only $methods methods in results.csv"
+[ "$methods" -ge 9 ] || fail "only $methods methods in results.csv"
+tail -n +2 "$out/results.csv" | cut -d, -f1 | grep -qx orora || fail "orora did not run"
 [ "$rows" -eq $((methods * seqs)) ] || fail "$rows rows for $methods methods x $seqs sequences"
 tail -n +2 "$out/results.csv" | cut -d, -f3 | sort -u | tr '\n' ' ' | grep -q "orange red" || fail "need red and orange-like runs"
 head -1 "$out/results.csv" | tr ',' '\n' > "$out/cols.txt"

@@ -88,8 +88,7 @@ Runner add_bench_command(CLI::App& app) {
     namespace fs = std::filesystem;
     std::vector<std::string> methods = a->methods;
     if (methods.empty()) {
-      for (const auto& m : all_method_names())
-        if (m != "orora") methods.push_back(m);
+      methods = all_method_names();
     }
     const auto seqs = a->quick ? quick_protocol() : paper_protocol();
     struct Job {

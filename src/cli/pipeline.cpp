@@ -43,10 +43,15 @@ std::vector<std::string> all_method_names() {
 
 std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::SequenceSource& src,
                                             std::string* config_yaml) {
-  if (opt.method == "orora")
-    throw io::ConfigError(
-        "method 'orora' (ORB features + max-clique + GNC) is not implemented yet; see issue 5 and "
-        "the benchmark report");
+  if (opt.method == "orora") {
+    OroraConfig cfg;
+    if (!opt.config_path.empty()) io::load_orora_config(opt.config_path, cfg);
+    OdometryConfig tmp;
+    io::set_extrinsics(tmp, src.calibration());
+    cfg.T_base_radar = tmp.T_base_radar;
+    *config_yaml = "# method: orora\n" + io::orora_config_yaml(cfg) + "\n";
+    return std::make_unique<OroraOdometry>(cfg);
+  }
   if (opt.method == "cfear") {
     CfearConfig cfg;
     if (!opt.config_path.empty()) io::load_cfear_config(opt.config_path, cfg);

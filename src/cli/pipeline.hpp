@@ -29,7 +29,7 @@ struct RunOptions {
   bool print_config = true;
 };
 
-/// All method names: tiro, its ablations, gyro-prior, cfear (and orora, not implemented).
+/// All method names: tiro, its ablations, gyro-prior, cfear, orora.
 std::vector<std::string> all_method_names();
 
 /// Builds the method (preset + YAML + extrinsics from the source's calibration) and writes

@@ -60,6 +60,18 @@ std::string cfear_config_yaml(const CfearConfig& cfg) {
   return dump_yaml_config(cfg, [](CfearConfig& c, YamlDumper& v) { visit_cfear_config(c, v); });
 }
 
+void load_orora_config(const std::string& path, OroraConfig& cfg) {
+  load_yaml_config(path, cfg, [](OroraConfig& c, YamlLoader& v) { visit_orora_config(c, v); });
+  if (cfg.cart_resolution_m <= 0 || cfg.cart_range_m <= 4 * cfg.cart_resolution_m ||
+      cfg.robust.noise_bound_m <= 0 || cfg.min_inliers < 3 || cfg.orb.max_features < 1)
+    throw ConfigError(path + ": invalid orora configuration (cart_resolution_m > 0, cart_range_m "
+                      "> 4 pixels, noise_bound_m > 0, min_inliers >= 3, max_features >= 1)");
+}
+
+std::string orora_config_yaml(const OroraConfig& cfg) {
+  return dump_yaml_config(cfg, [](OroraConfig& c, YamlDumper& v) { visit_orora_config(c, v); });
+}
+
 void validate(const OdometryConfig& c) {
   auto req = [](bool ok, const std::string& what) {
     if (!ok) throw ConfigError("invalid configuration: " + what);

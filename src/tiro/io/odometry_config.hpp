@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "tiro/core/cfear.hpp"
+#include "tiro/core/orora.hpp"
 #include "tiro/core/odometry.hpp"
 #include "tiro/io/frame_tree.hpp"
 #include "tiro/io/yaml_visit.hpp"
@@ -92,6 +93,27 @@ void visit_cfear_config(CfearConfig& c, V& v) {
 }
 void load_cfear_config(const std::string& path, CfearConfig& cfg);
 std::string cfear_config_yaml(const CfearConfig& cfg);
+
+template <typename V>
+void visit_orora_config(OroraConfig& c, V& v) {
+  v.section("orora", [&](auto& s) {
+    s.field("cart_resolution_m", c.cart_resolution_m);
+    s.field("cart_range_m", c.cart_range_m);
+    s.field("min_intensity", c.min_intensity);
+    s.field("fast_threshold", c.orb.fast_threshold);
+    s.field("max_features", c.orb.max_features);
+    s.field("match_ratio", c.match_ratio);
+    s.field("max_hamming", c.max_hamming);
+    s.field("noise_bound_m", c.robust.noise_bound_m);
+    s.field("gnc_factor", c.robust.gnc_factor);
+    s.field("gnc_max_iterations", c.robust.gnc_max_iterations);
+    s.field("min_inliers", c.min_inliers);
+    s.field("max_correction_m", c.max_correction_m);
+    s.field("max_correction_deg", c.max_correction_deg);
+  });
+}
+void load_orora_config(const std::string& path, OroraConfig& cfg);
+std::string orora_config_yaml(const OroraConfig& cfg);
 
 /// Methods of `tiro run --method`: the paper's method, its ablations and the RT&R-style prior.
 std::vector<std::string> odometry_method_names();
