@@ -16,6 +16,7 @@ features:
 deskew:
   rotation: true                   # 3-D rotation deskew with the slerped IMU attitude
   translation: false               # the paper's future work (method tiro-trans-deskew)
+  translation_passes: 3            # with translation: re-deskew with this scan's own velocity
 tilt_filter:
   enabled: true
   gamma_m: 3.5                     # Table I, Cauchy scale

@@ -38,7 +38,10 @@ inline double cast(const Scene& s, const Eigen::Vector2d& o, const Eigen::Vector
   return best;
 }
 
-inline PolarScan render(const Scene& s, const Eigen::Isometry2d& pose, std::int64_t t0_us) {
+// The sensor at `pose` for the whole sweep, or, with a motion, moving from `pose` by
+// (dx, dy, dtheta) * a / 400 at azimuth a (constant velocity over the sweep).
+inline PolarScan render(const Scene& s, const Eigen::Isometry2d& pose, std::int64_t t0_us,
+                        const Eigen::Vector3d& sweep_motion = Eigen::Vector3d::Zero()) {
   PolarScan scan;
   scan.num_bins = 2000;
   scan.range_resolution_m = 0.05;
@@ -48,8 +51,12 @@ inline PolarScan render(const Scene& s, const Eigen::Isometry2d& pose, std::int6
     scan.azimuth_t_us.push_back(t0_us + 625 * a);
     scan.encoder.push_back(std::uint16_t(14 * a));
     scan.azimuth_rad.push_back(az);
-    const Eigen::Vector2d d = pose.linear() * Eigen::Vector2d(std::cos(az), std::sin(az));
-    const double r = cast(s, pose.translation(), d);
+    const double f = a / 400.0;
+    Eigen::Isometry2d P = pose;
+    P.translate(f * sweep_motion.head<2>());
+    P.rotate(f * sweep_motion.z());
+    const Eigen::Vector2d d = P.linear() * Eigen::Vector2d(std::cos(az), std::sin(az));
+    const double r = cast(s, P.translation(), d);
     if (r < 99) {
       const int b = int(std::lround(r / 0.05));
       for (int k = -1; k <= 1; ++k)

@@ -23,20 +23,31 @@ TEST(Cfear, SurfacesOfAStraightWallHaveItsNormal) {
   }
 }
 
-TEST(Cfear, RecoversAKnownMotionBetweenTwoScans) {
+TEST(Cfear, RecoversAConstantMotionFromScansDistortedByIt) {
+  // The sensor moves 0.6 m, 0.25 m and 2 deg per sweep, during the sweeps (the scans are
+  // motion-distorted as a real rotating radar's are). After the first scans, whose keyframe is
+  // distorted before any velocity is known, each scan-to-scan motion must be recovered.
   const Scene scene;
   CfearConfig cfg;
   cfg.features.k = 3;
   CfearOdometry odom(cfg);
-  Eigen::Isometry2d p0 = Eigen::Isometry2d::Identity();
-  Eigen::Isometry2d p1 = Eigen::Isometry2d::Identity();
-  p1.linear() = Eigen::Rotation2Dd(deg2rad(2.0)).toRotationMatrix();
-  p1.translation() << 0.6, 0.25;
-  odom.add_scan(render(scene, p0, 0));
-  const auto r = odom.add_scan(render(scene, p1, 250000));
-  EXPECT_EQ(r.diag.status, ScanStatus::kRegistered) << r.diag.failure;
-  const Eigen::Isometry3d& T = r.pose.T_world_body;  // identity extrinsic: body = radar
-  EXPECT_NEAR(T.translation().x(), 0.6, 0.05);
-  EXPECT_NEAR(T.translation().y(), 0.25, 0.05);
-  EXPECT_NEAR(rad2deg(heading_of(T.linear())), 2.0, 0.2);
+  const Eigen::Vector3d motion(0.6, 0.25, deg2rad(2.0));
+  Eigen::Isometry2d step = Eigen::Isometry2d::Identity();
+  step.translate(motion.head<2>());
+  step.rotate(motion.z());
+  Eigen::Isometry2d pose = Eigen::Isometry2d::Identity();
+  ScanResult prev, r;
+  for (int k = 0; k < 10; ++k) {
+    r = odom.add_scan(render(scene, pose, 250000LL * k, motion));
+    if (k >= 6) {
+      EXPECT_EQ(r.diag.status, ScanStatus::kRegistered) << r.diag.failure;
+      // identity extrinsic: body = radar
+      const Eigen::Isometry3d rel = prev.pose.T_world_body.inverse() * r.pose.T_world_body;
+      EXPECT_NEAR(rel.translation().x(), 0.6, 0.05) << "scan " << k;
+      EXPECT_NEAR(rel.translation().y(), 0.25, 0.05) << "scan " << k;
+      EXPECT_NEAR(rad2deg(heading_of(rel.linear())), 2.0, 0.2) << "scan " << k;
+    }
+    prev = r;
+    pose = pose * step;
+  }
 }

@@ -72,80 +72,95 @@ ScanResult CfearOdometry::add_scan(const PolarScan& scan) {
   d.features = int(features.size());
   const std::int64_t t0 = scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.front();
   const double dt = have_pose_ ? double(t0 - t_prev_us_) * 1e-6 : 0.0;
-  // 2-D constant-velocity deskew to the first azimuth.
-  std::vector<Eigen::Vector2d> pts;
-  pts.reserve(features.size());
-  for (const auto& f : features) {
-    const double tau = double(f.t_us - t0) * 1e-6;
-    pts.push_back(se2(velocity_.x() * tau, velocity_.y() * tau, velocity_.z() * tau) *
-                  f.p.head<2>());
-  }
-  const auto surf = surfaces(pts, cfg_);
-  d.source_voxels = int(surf.size());
   const Eigen::Isometry2d pred =
       pose_ * se2(velocity_.x() * dt, velocity_.y() * dt, velocity_.z() * dt);
-  Eigen::Isometry2d est = pred;
-  if (keyframes_.empty()) {
-    d.status = ScanStatus::kNoSubmap;
-  } else {
-    std::vector<Surface> target;
-    for (const auto& k : keyframes_)
-      target.insert(target.end(), k.world_surfaces.begin(), k.world_surfaces.end());
-    std::vector<Eigen::Vector2d> tmeans;
-    for (const auto& s : target) tmeans.push_back(s.mean);
-    PointIndex2D index(tmeans);
-    d.submap_points = int(target.size());
-    const double cos_max = std::cos(deg2rad(cfg_.max_normal_angle_deg));
-    Eigen::Vector3d x(pred.translation().x(), pred.translation().y(), angle_of(pred));
-    int pairs = 0;
-    std::size_t nn[4];
-    double nd2[4];
-    for (int it = 0; it < cfg_.max_iterations; ++it) {
-      d.icp_iterations = it + 1;
-      const Eigen::Isometry2d T = se2(x(0), x(1), x(2));
-      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d g = Eigen::Vector3d::Zero();
-      pairs = 0;
-      double cost = 0;
-      for (const auto& s : surf) {
-        const Eigen::Vector2d p = T * s.mean;
-        const Eigen::Vector2d ns = T.linear() * s.normal;
-        const std::size_t n = index.knn(p, 1, nn, nd2);
-        for (std::size_t j = 0; j < n; ++j) {
-          if (nd2[j] > cfg_.resolution_m * cfg_.resolution_m) continue;
-          const Surface& q = target[nn[j]];
-          if (std::abs(ns.dot(q.normal)) < cos_max) continue;
-          // Point-to-line residual and its Jacobian in (x, y, theta).
-          const double r = q.normal.dot(p - q.mean);
-          const Eigen::Vector2d dp_dth(-std::sin(x(2)) * s.mean.x() - std::cos(x(2)) * s.mean.y(),
-                                       std::cos(x(2)) * s.mean.x() - std::sin(x(2)) * s.mean.y());
-          const Eigen::Vector3d J(q.normal.x(), q.normal.y(), q.normal.dot(dp_dth));
-          const double w = robust_weight(cfg_.kernel, r, cfg_.kernel_scale_m);
-          H += w * J * J.transpose();
-          g += w * J * r;
-          cost += w * r * r;
-          ++pairs;
+  Eigen::Isometry2d est = pred, start = pred;
+  Eigen::Vector3d v_deskew = velocity_;
+  std::vector<Surface> surf;
+  for (int pass = 0; pass < std::max(1, cfg_.deskew_passes); ++pass) {
+    d = ScanDiagnostics{};
+    d.features = int(features.size());
+    // 2-D constant-velocity deskew to the first azimuth. Deskewing with the previous scan's
+    // velocity alone closes a loop (velocity -> deskew -> position -> velocity) whose mode
+    // alternates in sign without decaying; re-deskewing with the velocity this scan's own
+    // registration implies converges instead (the error halves each pass).
+    std::vector<Eigen::Vector2d> pts;
+    pts.reserve(features.size());
+    for (const auto& f : features) {
+      const double tau = double(f.t_us - t0) * 1e-6;
+      pts.push_back(se2(v_deskew.x() * tau, v_deskew.y() * tau, v_deskew.z() * tau) *
+                    f.p.head<2>());
+    }
+    surf = surfaces(pts, cfg_);
+    d.source_voxels = int(surf.size());
+    est = pred;
+    if (keyframes_.empty()) {
+      d.status = ScanStatus::kNoSubmap;
+    } else {
+      std::vector<Surface> target;
+      for (const auto& k : keyframes_)
+        target.insert(target.end(), k.world_surfaces.begin(), k.world_surfaces.end());
+      std::vector<Eigen::Vector2d> tmeans;
+      for (const auto& s : target) tmeans.push_back(s.mean);
+      PointIndex2D index(tmeans);
+      d.submap_points = int(target.size());
+      const double cos_max = std::cos(deg2rad(cfg_.max_normal_angle_deg));
+      Eigen::Vector3d x(start.translation().x(), start.translation().y(), angle_of(start));
+      int pairs = 0;
+      std::size_t nn[4];
+      double nd2[4];
+      for (int it = 0; it < cfg_.max_iterations; ++it) {
+        d.icp_iterations = it + 1;
+        const Eigen::Isometry2d T = se2(x(0), x(1), x(2));
+        Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+        Eigen::Vector3d g = Eigen::Vector3d::Zero();
+        pairs = 0;
+        double cost = 0;
+        for (const auto& s : surf) {
+          const Eigen::Vector2d p = T * s.mean;
+          const Eigen::Vector2d ns = T.linear() * s.normal;
+          const std::size_t n = index.knn(p, 1, nn, nd2);
+          for (std::size_t j = 0; j < n; ++j) {
+            if (nd2[j] > cfg_.resolution_m * cfg_.resolution_m) continue;
+            const Surface& q = target[nn[j]];
+            if (std::abs(ns.dot(q.normal)) < cos_max) continue;
+            // Point-to-line residual and its Jacobian in (x, y, theta).
+            const double r = q.normal.dot(p - q.mean);
+            const Eigen::Vector2d dp_dth(-std::sin(x(2)) * s.mean.x() - std::cos(x(2)) * s.mean.y(),
+                                         std::cos(x(2)) * s.mean.x() - std::sin(x(2)) * s.mean.y());
+            const Eigen::Vector3d J(q.normal.x(), q.normal.y(), q.normal.dot(dp_dth));
+            const double w = robust_weight(cfg_.kernel, r, cfg_.kernel_scale_m);
+            H += w * J * J.transpose();
+            g += w * J * r;
+            cost += w * r * r;
+            ++pairs;
+          }
         }
+        d.icp_correspondences = pairs;
+        if (pairs < 10) break;
+        Eigen::Vector3d step = -(H + 1e-6 * Eigen::Matrix3d::Identity()).ldlt().solve(g);
+        // Trust region: associations change with the pose, so keep each step small.
+        const double scale =
+            std::max({1.0, step.head<2>().norm() / 0.5, std::abs(step(2)) / deg2rad(2.0)});
+        step /= scale;
+        x += step;
+        d.icp_rmse_m = std::sqrt(cost / pairs);
+        if (step.head<2>().norm() < 1e-3 && std::abs(step(2)) < 1e-4) break;
       }
-      d.icp_correspondences = pairs;
-      if (pairs < 10) break;
-      Eigen::Vector3d step = -(H + 1e-6 * Eigen::Matrix3d::Identity()).ldlt().solve(g);
-      // Trust region: associations change with the pose, so keep each step small.
-      const double scale =
-          std::max({1.0, step.head<2>().norm() / 0.5, std::abs(step(2)) / deg2rad(2.0)});
-      step /= scale;
-      x += step;
-      d.icp_rmse_m = std::sqrt(cost / pairs);
-      if (step.head<2>().norm() < 1e-3 && std::abs(step(2)) < 1e-4) break;
+      est = se2(x(0), x(1), x(2));
+      const Eigen::Isometry2d corr = pred.inverse() * est;
+      if (pairs < 10 || corr.translation().norm() > cfg_.max_correction_m ||
+          std::abs(angle_of(corr)) > deg2rad(cfg_.max_correction_deg)) {
+        d.status = ScanStatus::kRegistrationFailed;
+        d.failure = pairs < 10 ? "too few correspondences" : "diverged";
+        est = pred;
+      }
     }
-    est = se2(x(0), x(1), x(2));
-    const Eigen::Isometry2d corr = pred.inverse() * est;
-    if (pairs < 10 || corr.translation().norm() > cfg_.max_correction_m ||
-        std::abs(angle_of(corr)) > deg2rad(cfg_.max_correction_deg)) {
-      d.status = ScanStatus::kRegistrationFailed;
-      d.failure = pairs < 10 ? "too few correspondences" : "diverged";
-      est = pred;
-    }
+    if (d.status != ScanStatus::kRegistered || !have_pose_ || dt <= 0) break;
+    const Eigen::Isometry2d rel = pose_.inverse() * est;
+    v_deskew =
+        Eigen::Vector3d(rel.translation().x() / dt, rel.translation().y() / dt, angle_of(rel) / dt);
+    start = est;
   }
   if (d.status == ScanStatus::kRegistrationFailed) {
     velocity_.setZero();  // do not compound a rejected prediction

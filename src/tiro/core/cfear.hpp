@@ -25,6 +25,9 @@ struct CfearConfig {
   double kernel_scale_m = 0.1;
   double max_normal_angle_deg = 30.0;  ///< associate surfaces with compatible orientation only
   int max_iterations = 30;
+  /// Deskew + registration passes per scan; pass 2.. deskew with the velocity the previous
+  /// pass found. 1 = deskew with the previous scan's velocity only (unstable, see cfear.cpp).
+  int deskew_passes = 3;
   double max_correction_m = 2.0, max_correction_deg = 10.0;
   Eigen::Isometry3d T_base_radar = Eigen::Isometry3d::Identity();
 };

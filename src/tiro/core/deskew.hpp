@@ -15,6 +15,11 @@ struct DeskewConfig {
   bool rotation = true;
   /// Also translate points by v * (t - t0). Default false so the paper's method stays intact.
   bool translation = false;
+  /// With translation: deskew + registration passes per scan, each pass deskewing with the
+  /// velocity the previous pass registered. One pass (the previous scan's velocity) closes a
+  /// loop velocity -> deskew -> position -> velocity whose mode alternates in sign without
+  /// decaying; each extra pass halves the velocity error instead. Default 3; 1..5.
+  int translation_passes = 3;
 };
 
 /// rotation_world_radar(t_us): orientation of the radar in the world at t.

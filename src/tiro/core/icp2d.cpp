@@ -55,11 +55,26 @@ std::size_t PointIndex2D::knn(const Eigen::Vector2d& q, std::size_t k, std::size
   return tree_->index.knnSearch(q.data(), k, idx, d2);
 }
 
+void PointIndex2D::within(const Eigen::Vector2d& q, double radius_m,
+                          std::vector<std::size_t>& indices) const {
+  indices.clear();
+  if (points_.empty()) return;
+  static thread_local std::vector<std::pair<std::size_t, double>> found;
+  found.clear();
+  nanoflann::SearchParams params;
+  params.sorted = false;
+  // nanoflann's L2 adaptor works in squared distances.
+  tree_->index.radiusSearch(q.data(), radius_m * radius_m, found, params);
+  for (const auto& f : found) indices.push_back(f.first);
+}
+
 IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
                           const std::vector<double>& w_src, const PointIndex2D& target,
-                          const Eigen::Isometry2d& initial, const IcpConfig& cfg) {
+                          const Eigen::Isometry2d& start, const IcpConfig& cfg,
+                          const Eigen::Isometry2d* prior) {
   IcpResult res;
-  res.T_target_source = initial;
+  const Eigen::Isometry2d initial = prior ? *prior : start;
+  res.T_target_source = start;
   const int k = std::clamp(cfg.knn, 1, 16);
   std::size_t idx[16];
   double d2[16];

@@ -73,6 +73,8 @@ class PointIndex2D {
   /// Up to k nearest; returns the count found.
   std::size_t knn(const Eigen::Vector2d& q, std::size_t k, std::size_t* indices,
                   double* sq_dists) const;
+  /// Indices of all points within radius_m of q (unsorted).
+  void within(const Eigen::Vector2d& q, double radius_m, std::vector<std::size_t>& indices) const;
 
  private:
   struct Tree;
@@ -90,8 +92,11 @@ struct IcpResult {
   std::string failure;  ///< empty on success
 };
 
+/// `prior` is the prediction the prior term and the divergence check refer to; by default the
+/// initial guess. A refinement pass starts from an earlier result but keeps the prediction.
 IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
                           const std::vector<double>& source_weights, const PointIndex2D& target,
-                          const Eigen::Isometry2d& initial_guess, const IcpConfig& cfg);
+                          const Eigen::Isometry2d& initial_guess, const IcpConfig& cfg,
+                          const Eigen::Isometry2d* prior = nullptr);
 
 }  // namespace tiro

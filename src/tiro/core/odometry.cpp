@@ -143,7 +143,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   t = Clock::now();
   std::int64_t t0 = t0_scan;
   const auto rot = [this](std::int64_t tt) { return R_world_radar(tt); };
-  const auto points = deskew_points(features, rot, velocity_world_, cfg_.deskew, &t0);
+  auto points = deskew_points(features, rot, velocity_world_, cfg_.deskew, &t0);
   if (points.empty()) t0 = t0_scan;
   d.ms_deskew = ms_since(t);
 
@@ -175,32 +175,50 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
     }
   } else {
     d.matched_submap = submap->id;
-    t = Clock::now();
     const Eigen::Isometry3d T_sub_pred = submap->T_world_anchor.inverse() * T_pred;
     const Eigen::Matrix3d& R_sub_scan = T_sub_pred.linear();
     const double yaw0 = heading_of(R_sub_scan);
     const Eigen::Matrix3d R_tilt = rot_z(-yaw0) * R_sub_scan;  // roll/pitch part of q_r
-    const auto filtered = apply_tilt_filter(points, R_sub_scan, cfg_.tilt_filter);
-    d.after_tilt_filter = static_cast<int>(filtered.points.size());
-    VoxelGrid2D grid(cfg_.icp.voxel_m);
-    for (std::size_t i = 0; i < filtered.points.size(); ++i)
-      grid.add((R_tilt * filtered.points[i].p).head<2>(), filtered.weights[i]);
-    const auto source = grid.centroids();
-    const auto weights = grid.mean_weights();
-    d.source_voxels = static_cast<int>(source.size());
-    d.ms_filter = ms_since(t);
-
-    t = Clock::now();
+    Eigen::Isometry2d prediction = Eigen::Isometry2d::Identity();
+    prediction.linear() = Eigen::Rotation2Dd(yaw0).toRotationMatrix();
+    prediction.translation() = T_sub_pred.translation().head<2>();
+    Eigen::Isometry2d guess = prediction;
     const PointIndex2D& target = submap->search_index();
     d.submap_points = static_cast<int>(target.points().size());
-    Eigen::Isometry2d guess = Eigen::Isometry2d::Identity();
-    guess.linear() = Eigen::Rotation2Dd(yaw0).toRotationMatrix();
-    guess.translation() = T_sub_pred.translation().head<2>();
-    const IcpResult icp = register_icp_2d(source, weights, target, guess, cfg_.icp);
+    const int passes =
+        cfg_.deskew.translation && have_pose_ ? std::max(1, cfg_.deskew.translation_passes) : 1;
+    IcpResult icp;
+    for (int pass = 0; pass < passes; ++pass) {
+      if (pass > 0) {
+        // Re-deskew with the velocity this scan's registration implies (see DeskewConfig).
+        const Eigen::Vector2d xy = icp.T_target_source.translation();
+        const Eigen::Vector3d p_world =
+            submap->T_world_anchor *
+            Eigen::Vector3d(xy.x(), xy.y(), T_sub_pred.translation().z());
+        const double dt = double(t0 - t_prev_us_) * 1e-6;
+        if (dt <= 0) break;
+        const Eigen::Vector3d v = (p_world - T_world_radar_.translation()) / dt;
+        points = deskew_points(features, rot, v, cfg_.deskew, &t0);
+        guess = icp.T_target_source;
+      }
+      auto t_pass = Clock::now();
+      const auto filtered = apply_tilt_filter(points, R_sub_scan, cfg_.tilt_filter);
+      d.after_tilt_filter = static_cast<int>(filtered.points.size());
+      VoxelGrid2D grid(cfg_.icp.voxel_m);
+      for (std::size_t i = 0; i < filtered.points.size(); ++i)
+        grid.add((R_tilt * filtered.points[i].p).head<2>(), filtered.weights[i]);
+      const auto source = grid.centroids();
+      const auto weights = grid.mean_weights();
+      d.source_voxels = static_cast<int>(source.size());
+      d.ms_filter += ms_since(t_pass);
+      t_pass = Clock::now();
+      icp = register_icp_2d(source, weights, target, guess, cfg_.icp, &prediction);
+      d.ms_icp += ms_since(t_pass);
+      if (!icp.success) break;
+    }
     d.icp_iterations = icp.iterations;
     d.icp_correspondences = icp.correspondences;
     d.icp_rmse_m = icp.rmse_m;
-    d.ms_icp = ms_since(t);
     if (!icp.success) {
       d.status = ScanStatus::kRegistrationFailed;
       d.failure = icp.failure;

@@ -90,6 +90,8 @@ void validate(const OdometryConfig& c) {
   req(c.submaps.max_submaps >= 1, "submaps.max_submaps must be >= 1");
   req(c.submaps.fallback_radius_m >= c.submaps.r_submap_m,
       "submaps.fallback_radius_m must be >= submaps.r_submap_m");
+  req(c.deskew.translation_passes >= 1 && c.deskew.translation_passes <= 5,
+      "deskew.translation_passes must be in 1..5");
   req(c.icp.voxel_m > 0, "registration.voxel_m must be > 0");
   req(c.icp.knn >= 1 && c.icp.knn <= 16, "registration.knn must be in 1..16");
   req(c.icp.max_correspondence_m > 0, "registration.max_correspondence_m must be > 0");

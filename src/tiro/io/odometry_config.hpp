@@ -38,6 +38,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
   v.section("deskew", [&](auto& s) {
     s.field("rotation", c.deskew.rotation);
     s.field("translation", c.deskew.translation);
+    s.field("translation_passes", c.deskew.translation_passes);
   });
   v.section("tilt_filter", [&](auto& s) {
     s.field("enabled", c.tilt_filter.enabled);
@@ -89,6 +90,7 @@ void visit_cfear_config(CfearConfig& c, V& v) {
     s.field_enum("kernel", c.kernel, kKernelNames);
     s.field("kernel_scale_m", c.kernel_scale_m);
     s.field("max_iterations", c.max_iterations);
+    s.field("deskew_passes", c.deskew_passes);
   });
 }
 void load_cfear_config(const std::string& path, CfearConfig& cfg);
