@@ -38,22 +38,20 @@ std::vector<CfearOdometry::Surface> CfearOdometry::surfaces(const std::vector<Ei
     it->second.first += p;
     ++it->second.second;
   }
-  std::vector<std::size_t> idx(64);
-  std::vector<double> d2(64);
+  // All points within r of the cell's mean, as CFEAR does (a fixed number of nearest
+  // neighbours would take the radial streak of one or two azimuths).
+  std::vector<std::size_t> idx;
   for (auto key : order) {
     const auto& [sum, n] = cells.at(key);
     const Eigen::Vector2d centre = sum / n;
-    const std::size_t found = index.knn(centre, idx.size(), idx.data(), d2.data());
-    Eigen::Vector2d m = Eigen::Vector2d::Zero();
-    int cnt = 0;
-    for (std::size_t j = 0; j < found; ++j)
-      if (d2[j] <= cfg.resolution_m * cfg.resolution_m) m += pts[idx[j]], ++cnt;
+    index.within(centre, cfg.resolution_m, idx);
+    const int cnt = int(idx.size());
     if (cnt < cfg.min_points) continue;
+    Eigen::Vector2d m = Eigen::Vector2d::Zero();
+    for (std::size_t j : idx) m += pts[j];
     m /= cnt;
     Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
-    for (std::size_t j = 0; j < found; ++j)
-      if (d2[j] <= cfg.resolution_m * cfg.resolution_m)
-        C += (pts[idx[j]] - m) * (pts[idx[j]] - m).transpose();
+    for (std::size_t j : idx) C += (pts[j] - m) * (pts[j] - m).transpose();
     C /= cnt;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
     const double lmin = std::max(1e-9, es.eigenvalues()(0)), lmax = es.eigenvalues()(1);
