@@ -67,5 +67,4 @@ inline PolarScan render(const Scene& s, const Eigen::Isometry2d& pose, std::int6
   return scan;
 }
 
-
 }  // namespace tiro::testing

@@ -3,14 +3,14 @@
 
 #include <cmath>
 
+#include "synthetic_polar.hpp"
 #include "tiro/core/cfear.hpp"
 #include "tiro/core/geometry.hpp"
-#include "synthetic_polar.hpp"
 
 using namespace tiro;
 
-using tiro::testing::Scene;
 using tiro::testing::render;
+using tiro::testing::Scene;
 
 TEST(Cfear, SurfacesOfAStraightWallHaveItsNormal) {
   std::vector<Eigen::Vector2d> pts;

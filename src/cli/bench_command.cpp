@@ -221,13 +221,12 @@ Runner add_bench_command(CLI::App& app) {
     std::printf(
         "tiro bench: %zu runs (%d resumed), %d failed/diverged, %d missing -> %s/results.csv\n",
         jobs.size(), skipped.load(), failed_runs, missing, a->out.c_str());
-    std::ofstream(fs::path(a->out) / "bench_meta.json")
-        << nlohmann::json{{"protocol", a->quick ? "quick" : "paper"},
-                          {"runs_expected", jobs.size()},
-                          {"runs_missing", missing},
-                          {"methods", methods},
-                          {"sequences", seqs.size()}}
-               .dump(2);
+    std::ofstream(fs::path(a->out) / "bench_meta.json") << nlohmann::json{
+        {"protocol", a->quick ? "quick" : "paper"},
+        {"runs_expected", jobs.size()},
+        {"runs_missing", missing},
+        {"methods", methods},
+        {"sequences", seqs.size()}}.dump(2);
     if (!a->no_report && !run_figure_script({"bench", a->out})) return 1;
     return (missing == 0 || a->report_only) ? 0 : 1;
   };

@@ -119,8 +119,7 @@ MethodRun::~MethodRun() {
   if (impl_ && impl_->diag) std::fclose(impl_->diag);
 }
 
-double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
-                       double decode_ms) {
+double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu, double decode_ms) {
   Impl& m = *impl_;
   OdometryMethod& odom = *m.method;
   // Feed the IMU up to the end of this sweep (plus one sample for interpolation).
@@ -220,7 +219,6 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
   std::ofstream(fs::path(out_dir) / "summary.json") << j.dump(2) << "\n";
   return sum;
 }
-
 
 RunSummary run_pipeline(const io::SequenceSource& src, const RunOptions& opt,
                         const std::string& out_dir) {

@@ -93,10 +93,9 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
   const double lever_m = cfg.prior_sigma_m / sigma_yaw;
   const double w_virtual = (cfg.point_sigma_m * cfg.point_sigma_m) /
                            (4.0 * std::max(1e-12, cfg.prior_sigma_m * cfg.prior_sigma_m));
-  const Eigen::Vector2d virtual_src[4] = {centroid + Eigen::Vector2d(lever_m, 0),
-                                          centroid - Eigen::Vector2d(lever_m, 0),
-                                          centroid + Eigen::Vector2d(0, lever_m),
-                                          centroid - Eigen::Vector2d(0, lever_m)};
+  const Eigen::Vector2d virtual_src[4] = {
+      centroid + Eigen::Vector2d(lever_m, 0), centroid - Eigen::Vector2d(lever_m, 0),
+      centroid + Eigen::Vector2d(0, lever_m), centroid - Eigen::Vector2d(0, lever_m)};
   for (int it = 0; it < cfg.max_iterations; ++it) {
     res.iterations = it + 1;
     // Accumulate weighted means and cross-covariance of the pairs.

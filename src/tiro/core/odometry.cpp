@@ -193,8 +193,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
         // Re-deskew with the velocity this scan's registration implies (see DeskewConfig).
         const Eigen::Vector2d xy = icp.T_target_source.translation();
         const Eigen::Vector3d p_world =
-            submap->T_world_anchor *
-            Eigen::Vector3d(xy.x(), xy.y(), T_sub_pred.translation().z());
+            submap->T_world_anchor * Eigen::Vector3d(xy.x(), xy.y(), T_sub_pred.translation().z());
         const double dt = double(t0 - t_prev_us_) * 1e-6;
         if (dt <= 0) break;
         const Eigen::Vector3d v = (p_world - T_world_radar_.translation()) / dt;

@@ -12,8 +12,8 @@ constexpr int kPatchRadius = 15;  // 31 x 31 patch
 constexpr int kBorder = kPatchRadius + 1;
 
 // Bresenham circle of radius 3, clockwise from the top.
-constexpr int kCircle[16][2] = {{0, -3}, {1, -3}, {2, -2}, {3, -1}, {3, 0},  {3, 1},
-                                {2, 2},  {1, 3},  {0, 3},  {-1, 3}, {-2, 2}, {-3, 1},
+constexpr int kCircle[16][2] = {{0, -3}, {1, -3},  {2, -2},  {3, -1}, {3, 0},  {3, 1},
+                                {2, 2},  {1, 3},   {0, 3},   {-1, 3}, {-2, 2}, {-3, 1},
                                 {-3, 0}, {-3, -1}, {-2, -2}, {-1, -3}};
 
 bool is_fast9(const Image8& im, int x, int y, int t) {
@@ -24,9 +24,8 @@ bool is_fast9(const Image8& im, int x, int y, int t) {
     return v > c + t ? 1 : (v < c - t ? -1 : 0);
   };
   const int n = cls(0), e = cls(4), s = cls(8), w = cls(12);
-  if ((n == 1) + (e == 1) + (s == 1) + (w == 1) < 2 && (n == -1) + (e == -1) + (s == -1) +
-                                                               (w == -1) <
-                                                           2)
+  if ((n == 1) + (e == 1) + (s == 1) + (w == 1) < 2 &&
+      (n == -1) + (e == -1) + (s == -1) + (w == -1) < 2)
     return false;
   int cl[16];
   for (int k = 0; k < 16; ++k) cl[k] = cls(k);

@@ -10,7 +10,9 @@
 namespace tiro {
 namespace {
 
-double angle_of(const Eigen::Isometry2d& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+double angle_of(const Eigen::Isometry2d& T) {
+  return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+}
 
 }  // namespace
 

@@ -182,8 +182,8 @@ RobustRigid2DResult estimate_rigid_2d_robust(const std::vector<Eigen::Vector2d>&
     for (std::size_t hi = 0; hi < v.size(); ++hi) {
       while (v[hi] - v[lo] > 2 * eps) ++lo;
       const std::size_t cnt = hi - lo + 1;
-      const double mean = std::accumulate(v.begin() + long(lo), v.begin() + long(hi) + 1, 0.0) /
-                          double(cnt);
+      const double mean =
+          std::accumulate(v.begin() + long(lo), v.begin() + long(hi) + 1, 0.0) / double(cnt);
       double cost = double(v.size() - cnt) * eps * eps;
       for (std::size_t k = lo; k <= hi; ++k) cost += (v[k] - mean) * (v[k] - mean);
       if (cost < best_cost) {

@@ -64,7 +64,8 @@ void load_orora_config(const std::string& path, OroraConfig& cfg) {
   load_yaml_config(path, cfg, [](OroraConfig& c, YamlLoader& v) { visit_orora_config(c, v); });
   if (cfg.cart_resolution_m <= 0 || cfg.cart_range_m <= 4 * cfg.cart_resolution_m ||
       cfg.robust.noise_bound_m <= 0 || cfg.min_inliers < 3 || cfg.orb.max_features < 1)
-    throw ConfigError(path + ": invalid orora configuration (cart_resolution_m > 0, cart_range_m "
+    throw ConfigError(path +
+                      ": invalid orora configuration (cart_resolution_m > 0, cart_range_m "
                       "> 4 pixels, noise_bound_m > 0, min_inliers >= 3, max_features >= 1)");
 }
 

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "tiro/core/cfear.hpp"
-#include "tiro/core/orora.hpp"
 #include "tiro/core/odometry.hpp"
+#include "tiro/core/orora.hpp"
 #include "tiro/io/frame_tree.hpp"
 #include "tiro/io/yaml_visit.hpp"
 
