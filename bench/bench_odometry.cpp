@@ -1,7 +1,9 @@
 // Per-scan processing of the estimator on the real FoMo scan (after decoding), one core.
 #include <benchmark/benchmark.h>
 
+#include "tiro/core/cfear.hpp"
 #include "tiro/core/odometry.hpp"
+#include "tiro/core/orora.hpp"
 #include "tiro/io/fomo_session.hpp"
 #include "tiro/io/odometry_config.hpp"
 
@@ -37,5 +39,32 @@ void BM_OdometryRealFomoScan(benchmark::State& st) {
   st.counters["ms_per_scan_internal"] = total_ms / double(std::max<std::size_t>(1, n));
 }
 BENCHMARK(BM_OdometryRealFomoScan)->Unit(benchmark::kMillisecond);
+
+// The radar-only baselines on the same scan, repeated at 4 Hz (a static scene: the
+// registration converges at once, so this times the feature stages and one solve).
+template <typename Method, typename Config>
+void run_baseline(benchmark::State& st, Config cfg) {
+  const std::string dir = std::string(TIRO_FIXTURES_DIR) + "/fomo/red_2025-10-14-11-41";
+  tiro::io::FomoSessionReader reader(dir);
+  tiro::PolarScan scan = reader.read_scan(0);
+  Method method(cfg);
+  method.add_scan(scan);
+  for (auto _ : st) {
+    st.PauseTiming();
+    for (auto& ts : scan.azimuth_t_us) ts += 250000;
+    st.ResumeTiming();
+    benchmark::DoNotOptimize(method.add_scan(scan));
+  }
+}
+
+void BM_CfearRealFomoScan(benchmark::State& st) {
+  run_baseline<tiro::CfearOdometry>(st, tiro::CfearConfig{});
+}
+BENCHMARK(BM_CfearRealFomoScan)->Unit(benchmark::kMillisecond);
+
+void BM_OroraRealFomoScan(benchmark::State& st) {
+  run_baseline<tiro::OroraOdometry>(st, tiro::OroraConfig{});
+}
+BENCHMARK(BM_OroraRealFomoScan)->Unit(benchmark::kMillisecond);
 
 }  // namespace
