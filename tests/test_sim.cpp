@@ -284,3 +284,51 @@ TEST(SimOutput, WritesAFomoSessionTheReadersAccept) {
                   .isApprox(s.calibration().lookup("base_link", "navtech")));
   EXPECT_TRUE(std::filesystem::exists(dir / "gt_6dof.txt"));
 }
+
+TEST(SimRadar, MultipathGhostAppearsAtTwiceTheRangeOnlyWhenEnabled) {
+  World w = flat_world(200);
+  w.primitives.push_back(
+      {Primitive::Kind::kCylinder, Material::kConcrete, {30, 20, 0}, {0.5, 0, 6}, 0});
+  w.finalise();
+  const auto T_br = simulated_calibration().lookup("base_link", "navtech");
+  const GroundTruth gt = standing(Eigen::Matrix3d::Identity(), 1.114);
+  RadarModelConfig cfg = quiet_radar();
+  cfg.simulated_range_m = 150;
+  const PolarScan plain = RadarRenderer(w, cfg, 1).render(gt, T_br, 0.1, 0, 0);
+  cfg.multipath_ghost = true;
+  const PolarScan ghosted = RadarRenderer(w, cfg, 1).render(gt, T_br, 0.1, 0, 0);
+  const Eigen::Vector3d p_r = (gt.at(0.1) * T_br).inverse() * Eigen::Vector3d(30, 20, 2);
+  const std::size_t row = row_towards(plain, std::atan2(p_r.y(), p_r.x()));
+  const int direct = argmax_bin(plain, row, int(5 / plain.range_resolution_m));
+  const int ghost_from = int(1.5 * direct);
+  const int ghost = argmax_bin(ghosted, row, ghost_from);
+  EXPECT_NEAR(ghost, 2 * direct, 8);  // at twice the range (within the main lobe)
+  EXPECT_GT(ghosted.row(row)[ghost], plain.row(row)[ghost] + 10);
+  EXPECT_LT(ghosted.row(row)[ghost], ghosted.row(row)[direct]);  // weaker than the direct return
+}
+
+TEST(SimRadar, DopplerShiftMovesAnApproachedTargetCloserByBetaTimesSpeed) {
+  World w = flat_world(200);
+  w.primitives.push_back(
+      {Primitive::Kind::kCylinder, Material::kConcrete, {60, 0, 0}, {0.5, 0, 6}, 0});
+  w.finalise();
+  const auto T_br = simulated_calibration().lookup("base_link", "navtech");
+  // Driving straight at the post at 10 m/s.
+  GroundTruth gt;
+  gt.rate_hz = 200;
+  for (int k = 0; k < 200; ++k) {
+    gt.t_s.push_back(k / 200.0);
+    gt.position.emplace_back(10.0 * k / 200.0, 0, 1.114);
+    gt.orientation.emplace_back(Eigen::Matrix3d::Identity());
+    gt.speed_m_s.push_back(10);
+  }
+  RadarModelConfig cfg = quiet_radar();
+  const PolarScan still = RadarRenderer(w, cfg, 1).render(gt, T_br, 0.3, 0, 0);
+  cfg.doppler_shift = true;
+  const PolarScan shifted = RadarRenderer(w, cfg, 1).render(gt, T_br, 0.3, 0, 0);
+  const Eigen::Vector3d p_r = (gt.at(0.3) * T_br).inverse() * Eigen::Vector3d(60, 0, 2);
+  const std::size_t row = row_towards(still, std::atan2(p_r.y(), p_r.x()));
+  const int b0 = argmax_bin(still, row, int(5 / still.range_resolution_m));
+  const int b1 = argmax_bin(shifted, row, int(5 / still.range_resolution_m));
+  EXPECT_NEAR((b0 - b1) * still.range_resolution_m, cfg.doppler_beta_s * 10.0, 0.1);
+}
