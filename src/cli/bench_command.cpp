@@ -80,7 +80,9 @@ Runner add_bench_command(CLI::App& app) {
   cmd->add_option("--methods", a->methods, "methods to run (default: all implemented)")
       ->delimiter(',')
       ->check(CLI::IsMember(all_method_names()));
-  cmd->add_option("--jobs", a->jobs, "parallel runs (default: number of cores)");
+  cmd->add_option("--jobs", a->jobs,
+                  "sequences simulated in parallel, each streamed into all methods (default: "
+                  "number of cores)");
   cmd->add_flag("--no-report", a->no_report, "skip the figures and report");
   cmd->add_flag("--report-only", a->report_only,
                 "run nothing: collect the finished runs of OUT into results.csv and the report");
