@@ -30,6 +30,15 @@ World flat_world(double half_m = 150) {
   return w;
 }
 
+// The flat world with one concrete post (0.5 m radius, 6 m tall) standing at (x, y).
+World world_with_post(double x, double y, double half_m = 200) {
+  World w = flat_world(half_m);
+  w.primitives.push_back(
+      {Primitive::Kind::kCylinder, Material::kConcrete, {x, y, 0}, {0.5, 0, 6}, 0});
+  w.finalise();
+  return w;
+}
+
 GroundTruth standing(const Eigen::Matrix3d& R, double height_m) {
   GroundTruth gt;
   gt.rate_hz = 200;
@@ -105,11 +114,8 @@ TEST(SimImu, NoiseFreeGyroAndAccelIntegrateToTheGroundTruth) {
 }
 
 TEST(SimRadar, KnownReflectorAppearsAtTheRightRangeAndAzimuth) {
-  World w = flat_world();
   // A concrete post 40 m ahead and 30 m to the left of base_link.
-  w.primitives.push_back(
-      {Primitive::Kind::kCylinder, Material::kConcrete, {40, 30, 0}, {0.5, 0, 6}, 0});
-  w.finalise();
+  const World w = world_with_post(40, 30, 150);
   const auto calib = simulated_calibration();
   const auto T_br = calib.lookup("base_link", "navtech");
   const GroundTruth gt = standing(Eigen::Matrix3d::Identity(), 1.114);
@@ -286,10 +292,7 @@ TEST(SimOutput, WritesAFomoSessionTheReadersAccept) {
 }
 
 TEST(SimRadar, MultipathGhostAppearsAtTwiceTheRangeOnlyWhenEnabled) {
-  World w = flat_world(200);
-  w.primitives.push_back(
-      {Primitive::Kind::kCylinder, Material::kConcrete, {30, 20, 0}, {0.5, 0, 6}, 0});
-  w.finalise();
+  const World w = world_with_post(30, 20);
   const auto T_br = simulated_calibration().lookup("base_link", "navtech");
   const GroundTruth gt = standing(Eigen::Matrix3d::Identity(), 1.114);
   RadarModelConfig cfg = quiet_radar();
@@ -308,10 +311,7 @@ TEST(SimRadar, MultipathGhostAppearsAtTwiceTheRangeOnlyWhenEnabled) {
 }
 
 TEST(SimRadar, DopplerShiftMovesAnApproachedTargetCloserByBetaTimesSpeed) {
-  World w = flat_world(200);
-  w.primitives.push_back(
-      {Primitive::Kind::kCylinder, Material::kConcrete, {60, 0, 0}, {0.5, 0, 6}, 0});
-  w.finalise();
+  const World w = world_with_post(60, 0);
   const auto T_br = simulated_calibration().lookup("base_link", "navtech");
   // Driving straight at the post at 10 m/s.
   GroundTruth gt;
