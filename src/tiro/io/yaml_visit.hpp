@@ -4,8 +4,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <set>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -88,7 +90,16 @@ class YamlDumper {
  public:
   template <typename T>
   void field(const char* key, T& value) {
-    node_[key] = value;
+    if constexpr (std::is_floating_point_v<T>) {
+      node_[key] = shortest(value);
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      YAML::Node seq(YAML::NodeType::Sequence);
+      for (double v : value) seq.push_back(shortest(v));
+      seq.SetStyle(YAML::EmitterStyle::Flow);
+      node_[key] = seq;
+    } else {
+      node_[key] = value;
+    }
   }
   template <typename E>
   void field_enum(const char* key, E& value, const EnumNames<E>& names) {
@@ -109,6 +120,12 @@ class YamlDumper {
   }
 
  private:
+  // Shortest text that reads back as the same double (0.05, not 0.050000000000000003).
+  static std::string shortest(double v) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+  }
   YAML::Node node_;
 };
 
