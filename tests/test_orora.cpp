@@ -16,10 +16,6 @@ using namespace tiro;
 
 namespace {
 
-double angle_of(const Eigen::Isometry2d& T) {
-  return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
-}
-
 // Bright blobs of several sizes on a dark background, as seen from a camera pose (pixels).
 Image8 blobs(const Eigen::Isometry2d& T_img_world, int size) {
   std::mt19937 rng(5);

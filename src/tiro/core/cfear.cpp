@@ -16,9 +16,6 @@ Eigen::Isometry2d se2(double x, double y, double th) {
   T.translation() << x, y;
   return T;
 }
-double angle_of(const Eigen::Isometry2d& T) {
-  return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
-}
 
 }  // namespace
 
@@ -70,6 +67,12 @@ ScanResult CfearOdometry::add_scan(const PolarScan& scan) {
   d.features = int(features.size());
   const std::int64_t t0 = scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.front();
   const double dt = have_pose_ ? double(t0 - t_prev_us_) * 1e-6 : 0.0;
+  // Body-frame (vx, vy, yaw rate) that takes the previous pose to `T` in dt.
+  const auto velocity_to = [&](const Eigen::Isometry2d& T) {
+    const Eigen::Isometry2d rel = pose_.inverse() * T;
+    return Eigen::Vector3d(rel.translation().x() / dt, rel.translation().y() / dt,
+                           angle_of(rel) / dt);
+  };
   const Eigen::Isometry2d pred =
       pose_ * se2(velocity_.x() * dt, velocity_.y() * dt, velocity_.z() * dt);
   Eigen::Isometry2d est = pred, start = pred;
@@ -155,17 +158,13 @@ ScanResult CfearOdometry::add_scan(const PolarScan& scan) {
       }
     }
     if (d.status != ScanStatus::kRegistered || !have_pose_ || dt <= 0) break;
-    const Eigen::Isometry2d rel = pose_.inverse() * est;
-    v_deskew =
-        Eigen::Vector3d(rel.translation().x() / dt, rel.translation().y() / dt, angle_of(rel) / dt);
+    v_deskew = velocity_to(est);
     start = est;
   }
   if (d.status == ScanStatus::kRegistrationFailed) {
     velocity_.setZero();  // do not compound a rejected prediction
   } else if (have_pose_ && dt > 0) {
-    const Eigen::Isometry2d rel = pose_.inverse() * est;
-    velocity_ =
-        Eigen::Vector3d(rel.translation().x() / dt, rel.translation().y() / dt, angle_of(rel) / dt);
+    velocity_ = velocity_to(est);
   }
   // Keyframe by distance or rotation from the last one.
   const bool new_kf =
@@ -183,13 +182,7 @@ ScanResult CfearOdometry::add_scan(const PolarScan& scan) {
   pose_ = est;
   t_prev_us_ = t0;
   have_pose_ = true;
-  // Lift: the 2-D estimate lives in the plane of the first radar frame; the world is the
-  // body frame at the start, so T_world_base = T_base_radar * T_r0_r * T_radar_base.
-  Eigen::Isometry3d T_r0_r = Eigen::Isometry3d::Identity();
-  T_r0_r.linear() = rot_z(angle_of(est));
-  T_r0_r.translation() << est.translation(), 0.0;
-  const Eigen::Isometry3d T_w_base = cfg_.T_base_radar * T_r0_r * cfg_.T_base_radar.inverse();
-  out.pose = {t0 * 1e-6, T_w_base};
+  out.pose = {t0 * 1e-6, planar_radar_to_body(est, cfg_.T_base_radar)};
   d.ms_total = std::chrono::duration<double, std::milli>(Clock::now() - t_start).count();
   return out;
 }

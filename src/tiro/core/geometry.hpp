@@ -15,6 +15,22 @@ inline Eigen::Matrix3d rot_z(double yaw) {
   return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
+/// Rotation angle of a 2-D rigid transform, radians.
+inline double angle_of(const Eigen::Isometry2d& T) {
+  return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+}
+
+/// A 2-D radar-only estimate (radar pose in the plane of the first radar frame, world = body
+/// frame at the start) as a 6-DoF body pose with zero roll and pitch:
+/// T_world_base = T_base_radar * T_r0_r * T_radar_base.
+inline Eigen::Isometry3d planar_radar_to_body(const Eigen::Isometry2d& T_r0_r,
+                                              const Eigen::Isometry3d& T_base_radar) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rot_z(angle_of(T_r0_r));
+  T.translation() << T_r0_r.translation(), 0.0;
+  return T_base_radar * T * T_base_radar.inverse();
+}
+
 /// Heading of a frame in the world: yaw of the world-frame direction of its x axis.
 inline double heading_of(const Eigen::Matrix3d& R_world_frame) {
   return std::atan2(R_world_frame(1, 0), R_world_frame(0, 0));

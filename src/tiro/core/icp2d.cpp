@@ -157,7 +157,7 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
     }
   }
   const Eigen::Isometry2d corr = initial.inverse() * res.T_target_source;
-  const double corr_angle = std::abs(std::atan2(corr.linear()(1, 0), corr.linear()(0, 0)));
+  const double corr_angle = std::abs(angle_of(corr));
   if (corr.translation().norm() > cfg.max_correction_m ||
       corr_angle > deg2rad(cfg.max_correction_deg)) {
     res.failure = "diverged: correction from the prior too large";

@@ -228,8 +228,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
       // vehicle's own plane (mean of the previous and current radar normals): a ground vehicle
       // moves along its chassis plane, which on a 28 deg slope is far from the submap's plane.
       Eigen::Isometry3d T_sub_scan = Eigen::Isometry3d::Identity();
-      const double yaw =
-          std::atan2(icp.T_target_source.linear()(1, 0), icp.T_target_source.linear()(0, 0));
+      const double yaw = angle_of(icp.T_target_source);
       T_sub_scan.linear() = rot_z(yaw) * R_tilt;
       const Eigen::Vector2d xy = icp.T_target_source.translation();
       double z = 0.0;

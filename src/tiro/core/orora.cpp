@@ -8,47 +8,62 @@
 #include "tiro/core/geometry.hpp"
 
 namespace tiro {
-namespace {
+CartesianProjector::CartesianProjector(double res_m, double half_width_m)
+    : res_m_(res_m), half_width_m_(half_width_m) {}
 
-double angle_of(const Eigen::Isometry2d& T) {
-  return std::atan2(T.linear()(1, 0), T.linear()(0, 0));
+void CartesianProjector::prepare(const PolarScan& scan) {
+  if (!pixels_.empty() && scan.range_resolution_m == range_resolution_m_ &&
+      scan.range_offset_m == range_offset_m_ && scan.num_bins == num_bins_)
+    return;
+  range_resolution_m_ = scan.range_resolution_m;
+  range_offset_m_ = scan.range_offset_m;
+  num_bins_ = scan.num_bins;
+  pixels_.clear();
+  const int n = size();
+  const double c = 0.5 * (n - 1);
+  for (int v = 0; v < n; ++v)
+    for (int u = 0; u < n; ++u) {
+      const double x = (u - c) * res_m_, y = (v - c) * res_m_;
+      const double r = std::hypot(x, y);
+      if (r > half_width_m_) continue;
+      // The range bins the pixel spans: their maximum is taken, so point returns survive the
+      // down-sampling.
+      const int b0 =
+          std::max(0, int(std::floor((r - 0.5 * res_m_ - range_offset_m_) / range_resolution_m_)));
+      const int b1 =
+          std::min(num_bins_ - 1,
+                   int(std::ceil((r + 0.5 * res_m_ - range_offset_m_) / range_resolution_m_)));
+      pixels_.push_back({std::size_t(v) * n + u, std::atan2(y, x), b0, b1});
+    }
 }
 
-}  // namespace
-
-Image8 polar_to_cartesian(const PolarScan& scan, double res_m, double half_width_m,
-                          int min_intensity) {
+Image8 CartesianProjector::project(const PolarScan& scan, int min_intensity) {
   Image8 im;
-  const int n = 2 * int(std::lround(half_width_m / res_m)) + 1;
+  const int n = size();
   im.width = im.height = n;
   im.pixels.assign(std::size_t(n) * n, 0);
   const int rows = int(scan.num_azimuths());
   if (rows == 0 || scan.num_bins == 0) return im;
+  prepare(scan);
   const double two_pi = 2 * std::numbers::pi, step = two_pi / rows;
   const double az0 = scan.azimuth_rad.empty() ? 0.0 : scan.azimuth_rad[0];
-  const double c = 0.5 * (n - 1);
-  for (int v = 0; v < n; ++v)
-    for (int u = 0; u < n; ++u) {
-      const double x = (u - c) * res_m, y = (v - c) * res_m;
-      const double r = std::hypot(x, y);
-      if (r > half_width_m) continue;
-      double az = std::atan2(y, x) - az0;
-      az -= two_pi * std::floor(az / two_pi);
-      // Nearest azimuth row (linear interpolation between rows smears point returns and made
-      // the simulated red runs worse), max over the range bins the pixel spans, so that point
-      // returns survive the down-sampling.
-      const int row = int(std::lround(az / step)) % rows;
-      const int b0 = std::max(
-          0, int(std::floor((r - 0.5 * res_m - scan.range_offset_m) / scan.range_resolution_m)));
-      const int b1 = std::min(
-          scan.num_bins - 1,
-          int(std::ceil((r + 0.5 * res_m - scan.range_offset_m) / scan.range_resolution_m)));
-      const std::uint8_t* data = scan.row(std::size_t(row));
-      int best = 0;
-      for (int b = b0; b <= b1; ++b) best = std::max(best, int(data[b]));
-      im.pixels[std::size_t(v) * n + u] = std::uint8_t(best > min_intensity ? best : 0);
-    }
+  for (const Pixel& p : pixels_) {
+    double az = p.azimuth_rad - az0;
+    az -= two_pi * std::floor(az / two_pi);
+    // Nearest azimuth row (linear interpolation between rows smears point returns and made
+    // the simulated red runs worse).
+    const int row = int(std::lround(az / step)) % rows;
+    const std::uint8_t* data = scan.row(std::size_t(row));
+    int best = 0;
+    for (int b = p.bin0; b <= p.bin1; ++b) best = std::max(best, int(data[b]));
+    im.pixels[p.index] = std::uint8_t(best > min_intensity ? best : 0);
+  }
   return im;
+}
+
+Image8 polar_to_cartesian(const PolarScan& scan, double res_m, double half_width_m,
+                          int min_intensity) {
+  return CartesianProjector(res_m, half_width_m).project(scan, min_intensity);
 }
 
 ScanResult OroraOdometry::add_scan(const PolarScan& scan) {
@@ -57,8 +72,7 @@ ScanResult OroraOdometry::add_scan(const PolarScan& scan) {
   ScanResult out;
   auto& d = out.diag;
   const std::int64_t t0 = scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.front();
-  const Image8 image =
-      polar_to_cartesian(scan, cfg_.cart_resolution_m, cfg_.cart_range_m, cfg_.min_intensity);
+  const Image8 image = projector_.project(scan, cfg_.min_intensity);
   std::vector<OrbFeature> features = detect_orb(image, cfg_.orb);
   d.features = int(features.size());
   d.ms_features = std::chrono::duration<double, std::milli>(Clock::now() - t_start).count();
@@ -103,10 +117,7 @@ ScanResult OroraOdometry::add_scan(const PolarScan& scan) {
   }
   prev_features_ = std::move(features);
   have_prev_ = true;
-  Eigen::Isometry3d T_r0_r = Eigen::Isometry3d::Identity();
-  T_r0_r.linear() = rot_z(angle_of(pose_));
-  T_r0_r.translation() << pose_.translation(), 0.0;
-  out.pose = {t0 * 1e-6, cfg_.T_base_radar * T_r0_r * cfg_.T_base_radar.inverse()};
+  out.pose = {t0 * 1e-6, planar_radar_to_body(pose_, cfg_.T_base_radar)};
   d.ms_total = std::chrono::duration<double, std::milli>(Clock::now() - t_start).count();
   return out;
 }

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,27 @@ struct OroraConfig {
   Eigen::Isometry3d T_base_radar = Eigen::Isometry3d::Identity();
 };
 
+/// Polar scan to the Cartesian image used by ORORA. The per-pixel geometry (azimuth, range
+/// bins) is computed once and reused while the scans' range layout stays the same.
+class CartesianProjector {
+ public:
+  CartesianProjector(double resolution_m, double half_width_m);
+  Image8 project(const PolarScan& scan, int min_intensity);
+
+ private:
+  struct Pixel {
+    std::size_t index;
+    double azimuth_rad;
+    int bin0, bin1;
+  };
+  int size() const { return 2 * int(std::lround(half_width_m_ / res_m_)) + 1; }
+  void prepare(const PolarScan& scan);
+  double res_m_, half_width_m_;
+  double range_resolution_m_ = 0, range_offset_m_ = 0;
+  int num_bins_ = 0;
+  std::vector<Pixel> pixels_;
+};
+
 /// Polar scan to the Cartesian image used by ORORA (radar frame: x along azimuth 0, y along
 /// azimuth 90 deg; pixel (u, v) is at x = (u - c) res, y = (v - c) res).
 Image8 polar_to_cartesian(const PolarScan& scan, double resolution_m, double half_width_m,
@@ -45,13 +67,15 @@ Image8 polar_to_cartesian(const PolarScan& scan, double resolution_m, double hal
 
 class OroraOdometry : public OdometryMethod {
  public:
-  explicit OroraOdometry(OroraConfig cfg) : cfg_(std::move(cfg)) {}
+  explicit OroraOdometry(OroraConfig cfg)
+      : cfg_(std::move(cfg)), projector_(cfg_.cart_resolution_m, cfg_.cart_range_m) {}
   void add_imu(const ImuSample&) override {}  // radar only
   ScanResult add_scan(const PolarScan& scan) override;
   const std::vector<std::string>& warnings() const override { return warnings_; }
 
  private:
   OroraConfig cfg_;
+  CartesianProjector projector_;
   std::vector<std::string> warnings_;
   bool have_prev_ = false;
   std::vector<OrbFeature> prev_features_;

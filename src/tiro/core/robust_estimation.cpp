@@ -63,8 +63,6 @@ struct CliqueSearch {
   }
 };
 
-double rotation_angle(const Eigen::Matrix2d& R) { return std::atan2(R(1, 0), R(0, 0)); }
-
 }  // namespace
 
 std::vector<int> max_clique(const std::vector<std::vector<int>>& adjacency, long node_budget) {
@@ -166,7 +164,7 @@ RobustRigid2DResult estimate_rigid_2d_robust(const std::vector<Eigen::Vector2d>&
         w[k] = std::sqrt(cbar2 * mu * (mu + 1) / r2) - mu;
     }
     const Eigen::Matrix2d R_new = solve_rotation();
-    const double change = std::abs(rotation_angle(R_new.transpose() * R));
+    const double change = std::abs(Eigen::Rotation2Dd(R_new.transpose() * R).angle());
     R = R_new;
     if (change < 1e-9) break;
     mu *= cfg.gnc_factor;
