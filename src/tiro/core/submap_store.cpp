@@ -12,8 +12,9 @@ const PointIndex2D& Submap::search_index() {
   return *index;
 }
 
-bool SubmapStore::compatible(const Submap& s, const Eigen::Isometry3d& T, bool check_tilt) const {
-  if ((s.T_world_anchor.translation() - T.translation()).norm() > cfg_.r_submap_m) return false;
+bool SubmapStore::compatible(const Submap& s, const Eigen::Isometry3d& T, double radius_m,
+                             bool check_tilt) const {
+  if ((s.T_world_anchor.translation() - T.translation()).norm() > radius_m) return false;
   return !check_tilt ||
          tilt_between(s.T_world_anchor.linear(), T.linear()) < deg2rad(cfg_.theta_tilt_deg);
 }
@@ -30,11 +31,8 @@ Submap* SubmapStore::closest(const Eigen::Isometry3d& T, double radius_m, bool c
   Submap* best = nullptr;
   double best_d = std::numeric_limits<double>::infinity();
   for (auto& s : submaps_) {
+    if (!compatible(*s, T, radius_m, check_tilt)) continue;
     const double d = (s->T_world_anchor.translation() - T.translation()).norm();
-    if (d > radius_m) continue;
-    if (check_tilt &&
-        tilt_between(s->T_world_anchor.linear(), T.linear()) >= deg2rad(cfg_.theta_tilt_deg))
-      continue;
     if (d < best_d) {
       best_d = d;
       best = s.get();
@@ -47,7 +45,7 @@ int SubmapStore::insert(Submap* matched, const Eigen::Isometry3d& T,
                         const std::vector<Eigen::Vector3d>& pts) {
   // Tilt is always checked here: a scan taken at a different tilt sees different geometry, so it
   // starts its own submap even in the nearest-submap ablation (which only changes the lookup).
-  Submap* target = (matched && compatible(*matched, T, true)) ? matched : nullptr;
+  Submap* target = (matched && compatible(*matched, T, cfg_.r_submap_m, true)) ? matched : nullptr;
   if (!target) {
     auto s = std::make_unique<Submap>();
     s->id = next_id_++;

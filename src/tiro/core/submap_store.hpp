@@ -58,7 +58,9 @@ class SubmapStore {
   const SubmapConfig& config() const { return cfg_; }
 
  private:
-  bool compatible(const Submap& s, const Eigen::Isometry3d& T_world_radar, bool check_tilt) const;
+  /// Anchor within radius_m of the pose and (if check_tilt) within theta_tilt of its tilt.
+  bool compatible(const Submap& s, const Eigen::Isometry3d& T_world_radar, double radius_m,
+                  bool check_tilt) const;
   Submap* closest(const Eigen::Isometry3d& T_world_radar, double radius_m, bool check_tilt);
   SubmapConfig cfg_;
   double voxel_m_;
