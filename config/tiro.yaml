@@ -33,11 +33,11 @@ registration:
   knn: 4                           # Table I, k_nn
   max_correspondence_m: 2
   kernel: cauchy                   # none | huber | cauchy
-  kernel_scale_m: 0.5
+  kernel_scale_m: 0.25
   prior_term: true                 # false = prior as initial guess only (the paper)
   point_sigma_m: 0.5               # m, noise of one correspondence
   prior_sigma_m: 0.1               # m per scan, constant-velocity prior
-  prior_sigma_yaw_deg: 0.05        # deg per scan, IMU yaw-change prior
+  prior_sigma_yaw_deg: 0.005       # deg per scan, IMU yaw-change prior
   max_iterations: 40
   converged_translation_m: 0.0001
   converged_rotation_rad: 0.00001

@@ -23,9 +23,14 @@ struct IcpConfig {
   /// good prior converges and a wrong one cannot pull in far clutter.
   double max_correspondence_m = 2.0;
   /// Robust kernel on the pair distance. Default Cauchy (the paper does not say; libpointmatcher
-  /// offers it and it matches the tilt filter's weighting), scale 0.5 m (half a voxel).
+  /// offers it and it matches the tilt filter's weighting), scale 0.25 m (a quarter voxel).
+  /// Why not wider: with k_nn = 4 every source point also pulls toward neighbouring voxels a
+  /// metre away, and where the map is denser on one side (speckled ground and snow clutter,
+  /// densest where the vehicle has already been) that pull is biased backwards: in the
+  /// simulated winter forest 0.5 m made every 100 m come out 1.2 % short, 0.25 m 0.8 %
+  /// (orange winter seeds 7 and 13; red unchanged). 0.05..5.
   RobustKernel kernel = RobustKernel::kCauchy;
-  double kernel_scale_m = 0.5;
+  double kernel_scale_m = 0.25;
   /// The prior (constant velocity + IMU yaw change) as a Gaussian term of the least squares,
   /// next to the pairs: the estimate is the MAP of "pairs with noise point_sigma_m" and "prior
   /// with noise prior_sigma_m / prior_sigma_yaw_deg". false uses the prior only as the initial
@@ -35,19 +40,24 @@ struct IcpConfig {
   /// sliding. Implemented exactly in the closed-form solver as four virtual pairs around the
   /// scan centroid, at distance prior_sigma_m / prior_sigma_yaw from it.
   bool prior_term = true;
-  /// Noise of one correspondence, metres. Default 0.5 (half a voxel, the kernel scale);
-  /// 0.05..5. Only the ratios to the prior sigmas matter.
+  /// Noise of one correspondence, metres. Default 0.5 (half a voxel); 0.05..5. Only the
+  /// ratios to the prior sigmas matter.
   double point_sigma_m = 0.5;
   /// Per-scan error of the constant-velocity translation prior, metres. Default 0.1: a ground
   /// vehicle changing speed by 2 m/s^2 drifts 6 cm from constant velocity in 0.25 s; slip adds
   /// to that. 0.01..10 (10 = practically no translation prior).
   double prior_sigma_m = 0.1;
-  /// Per-scan error of the IMU yaw-change prior, degrees. Default 0.05: the VN-100 class gyro's
-  /// own noise over one sweep is ~0.002 deg, so this mostly covers the residual bias and the
-  /// heading extraction under large roll/pitch. It sets how fast the registration corrects the
-  /// gyro heading: with ~250 source voxels the registration's own yaw noise is a few hundredths
-  /// of a degree on good geometry and ten times that on rough, tilting ground. 0.001..10.
-  double prior_sigma_yaw_deg = 0.05;
+  /// Per-scan error of the IMU yaw-change prior, degrees. Default 0.005, from the gyro's
+  /// datasheet rather than from runs: the VN-100's angle random walk (6.2e-5 rad/s/sqrt(Hz),
+  /// fixtures/fomo/kalibr-vectornav.yaml) gives 0.0018 deg over a 0.25 s sweep, the residual
+  /// bias after the static window (~2e-5 rad/s) 0.0003 deg; the rest is room for heading
+  /// extraction under large roll/pitch. With the registration's own yaw noise of a few
+  /// hundredths of a degree per scan this is a complementary filter: the gyro carries the
+  /// heading from scan to scan and the registration pulls it toward the map over ~30 s. The
+  /// earlier default 0.05 let every scan's registration set the heading, and each new submap
+  /// then froze that scan's yaw error in: 3-4 deg of heading drift over the 2 km winter loop.
+  /// Scale it with the gyro (the MTi-30 in FoMo is ~9x noisier). 0.001..10.
+  double prior_sigma_yaw_deg = 0.005;
   /// Iteration cap and convergence thresholds on the per-iteration update.
   int max_iterations = 40;
   double converged_translation_m = 1e-4;

@@ -31,6 +31,10 @@ OdometryConfig odometry_preset(const std::string& m) {
   } else if (m == "gyro-prior") {
     // RT&R-style: heading prior from the z-axis gyro alone; flat-world assumption otherwise.
     c.imu.source = OrientationSource::kGyroZ;
+    // The z-gyro's integral is not the world heading once the vehicle rolls or pitches (the
+    // flat-world assumption of the baseline), so its yaw prior is not held to the gyro's own
+    // noise: 0.05 deg per sweep, the value tiro used before its 0.005 (see IcpConfig).
+    c.icp.prior_sigma_yaw_deg = 0.05;
     c.tilt_filter.enabled = false;
     c.submaps.tilt_proximity = false;
   } else {
