@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <random>
 #include <sstream>
 
@@ -14,6 +15,7 @@
 #include "tiro/core/kstrongest.hpp"
 #include "tiro/core/submap_store.hpp"
 #include "tiro/core/tilt_filter.hpp"
+#include "tiro/core/voxel_grid.hpp"
 
 using namespace tiro;
 
@@ -192,6 +194,57 @@ TEST(Icp2D, RecoversAKnownTransformDespiteOutliers) {
   const auto g = register_icp_2d(source, w, index, far, cfg);
   EXPECT_FALSE(g.success);
   EXPECT_NE(g.failure.find("too few correspondences"), std::string::npos);
+}
+
+namespace {
+// Mean x error of registering a scan at the origin against a map of the 30 scans before it
+// (0.55 m apart along -x), over 10 random scenes: 150 posts seen by every scan plus speckle-
+// like clutter in a 5-15 m ring around each scan (new random points every scan, like ground
+// clutter). The map's clutter is densest behind the vehicle, where all earlier rings overlap.
+double mean_x_error_with_trailing_clutter(const IcpConfig& cfg) {
+  double sum = 0;
+  const int trials = 10;
+  for (int trial = 0; trial < trials; ++trial) {
+    std::mt19937 rng(100 + trial);
+    std::uniform_real_distribution<double> U(0, 1);
+    std::normal_distribution<double> N(0, 0.05);
+    std::vector<Eigen::Vector2d> posts;
+    for (int i = 0; i < 150; ++i) {
+      const double a = 2 * std::numbers::pi * U(rng), r = 8 + 30 * U(rng);
+      posts.emplace_back(r * std::cos(a), r * std::sin(a));
+    }
+    const auto scan_world = [&](double x0, VoxelGrid2D& grid) {
+      for (const auto& p : posts)
+        for (int k = 0; k < 3; ++k) grid.add(p + Eigen::Vector2d(N(rng), N(rng)));
+      for (int i = 0; i < 400; ++i) {
+        const double a = 2 * std::numbers::pi * U(rng), r = 5 + 10 * U(rng);
+        grid.add(Eigen::Vector2d(x0 + r * std::cos(a), r * std::sin(a)));
+      }
+    };
+    VoxelGrid2D map(cfg.voxel_m), scan(cfg.voxel_m);
+    for (int k = 30; k >= 1; --k) scan_world(-0.55 * k, map);
+    scan_world(0.0, scan);
+    const PointIndex2D index(map.centroids());
+    const auto source = scan.centroids();
+    const auto r = register_icp_2d(source, std::vector<double>(source.size(), 1.0), index,
+                                   Eigen::Isometry2d::Identity(), cfg);
+    EXPECT_TRUE(r.success) << r.failure;
+    sum += r.T_target_source.translation().x();
+  }
+  return sum / trials;
+}
+}  // namespace
+
+TEST(Icp2D, ClutterDenserBehindDoesNotShortenTheMotion) {
+  // The truth is x = 0. Neighbours a voxel away inside the clutter pull each source point
+  // toward the denser side; the default kernel keeps that under 3 % of a 0.55 m sweep (the
+  // registration alone: no prior term to hold it at the guess).
+  IcpConfig cfg;
+  cfg.prior_term = false;
+  EXPECT_LT(std::abs(mean_x_error_with_trailing_clutter(cfg)), 0.015);
+  // The test sees the effect: a kernel twice as wide drags the scan backwards.
+  cfg.kernel_scale_m = 0.5;
+  EXPECT_LT(mean_x_error_with_trailing_clutter(cfg), -0.015);
 }
 
 TEST(SubmapStore, TiltProximityPicksTheLevelSubmapAndRejectsTheTiltedOne) {
