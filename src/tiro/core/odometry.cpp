@@ -158,7 +158,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   }
 
   t = Clock::now();
-  Submap* submap = submaps_.lookup(T_pred);
+  Submap* submap = submaps_.lookup(T_pred, last_submap_id_);
   bool fallback = false;
   if (!submap && have_pose_ && cfg_.on_no_submap == NoSubmapPolicy::kNearestWithTiltFilter) {
     submap = submaps_.lookup_fallback(T_pred);
@@ -273,6 +273,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   merged.reserve(points.size());
   for (const auto& p : points) merged.push_back(p.p);
   d.inserted_submap = submaps_.insert(submap, T_est, merged);
+  last_submap_id_ = d.inserted_submap;
   d.submaps = static_cast<int>(submaps_.size());
   T_world_radar_ = T_est;
   t_prev_us_ = t0;

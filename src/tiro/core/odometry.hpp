@@ -124,6 +124,7 @@ class Odometry : public OdometryMethod {
   Eigen::Vector3d velocity_world_ = Eigen::Vector3d::Zero();
   double yaw_correction_ = 0;  ///< heading offset of the estimate w.r.t. the IMU's own yaw
   double yaw_rate_ = 0;        ///< radar-only mode: last estimated yaw rate
+  int last_submap_id_ = -1;    ///< submap that received the previous scan
 };
 
 }  // namespace tiro

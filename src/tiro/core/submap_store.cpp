@@ -19,7 +19,11 @@ bool SubmapStore::compatible(const Submap& s, const Eigen::Isometry3d& T, double
          tilt_between(s.T_world_anchor.linear(), T.linear()) < deg2rad(cfg_.theta_tilt_deg);
 }
 
-Submap* SubmapStore::lookup(const Eigen::Isometry3d& T) {
+Submap* SubmapStore::lookup(const Eigen::Isometry3d& T, int current_id) {
+  if (cfg_.sticky && current_id >= 0)
+    for (auto& s : submaps_)
+      if (s->id == current_id && compatible(*s, T, cfg_.r_submap_m, cfg_.tilt_proximity))
+        return s.get();
   return closest(T, cfg_.r_submap_m, cfg_.tilt_proximity);
 }
 

@@ -29,6 +29,13 @@ struct SubmapConfig {
   /// sweep of motion every r_submap metres (a 2 % scale error at 1.6 m/s, 6 % at 5 m/s).
   /// Default 40 (2 r_submap, well inside the 100 m sensing range); must be >= r_submap_m.
   double fallback_radius_m = 40.0;
+  /// true: keep registering against the submap of the previous scan while it stays within
+  /// r_submap and theta_tilt, instead of switching to whichever compatible anchor is closest.
+  /// Each submap's frame carries the pose error of the scan that started it, so switching
+  /// between overlapping submaps every scan (on rough ground, where tilt-proximity creates
+  /// several at one place) makes the pose jump by their misalignment. Not in the paper
+  /// (false = closest every scan, its literal reading). Default true.
+  bool sticky = true;
 };
 
 struct Submap {
@@ -45,7 +52,8 @@ class SubmapStore {
   SubmapStore(SubmapConfig cfg, double voxel_m) : cfg_(cfg), voxel_m_(voxel_m) {}
   /// The submap to register against for a scan predicted at T_world_radar, or nullptr: the
   /// closest within r_submap (and theta_tilt when tilt_proximity is on).
-  Submap* lookup(const Eigen::Isometry3d& T_world_radar);
+  /// With `sticky`, submap `current_id` (the previous scan's) wins while it is compatible.
+  Submap* lookup(const Eigen::Isometry3d& T_world_radar, int current_id = -1);
   /// The fallback of NoSubmapPolicy::kNearestWithTiltFilter: the closest submap within
   /// fallback_radius_m, whatever its tilt, or nullptr.
   Submap* lookup_fallback(const Eigen::Isometry3d& T_world_radar);

@@ -51,6 +51,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("tilt_proximity", c.submaps.tilt_proximity);
     s.field("max_submaps", c.submaps.max_submaps);
     s.field("fallback_radius_m", c.submaps.fallback_radius_m);
+    s.field("sticky", c.submaps.sticky);
     s.field_enum("on_no_submap", c.on_no_submap,
                  EnumNames<NoSubmapPolicy>{
                      {"reset_velocity", NoSubmapPolicy::kResetVelocity},
