@@ -288,6 +288,35 @@ TEST(SubmapStore, TiltProximityPicksTheLevelSubmapAndRejectsTheTiltedOne) {
   EXPECT_EQ(bounded.size(), 3u);
 }
 
+TEST(SubmapStore, StickyKeepsThePreviousSubmapWhileItIsCompatible) {
+  SubmapConfig cfg;
+  SubmapStore store(cfg, 1.0);
+  const std::vector<Eigen::Vector3d> pts = {{10, 0, 0}};
+  Eigen::Isometry3d A = Eigen::Isometry3d::Identity(), B = Eigen::Isometry3d::Identity();
+  B.translation() << 25, 0, 0;  // beyond r_submap of A: its own submap
+  const int a = store.insert(nullptr, A, pts);
+  const int b = store.insert(nullptr, B, pts);
+  ASSERT_NE(a, b);
+  Eigen::Isometry3d query = Eigen::Isometry3d::Identity();
+  query.translation() << 15, 0, 0;  // within r_submap of both, closer to B
+  EXPECT_EQ(store.lookup(query)->id, b);
+  EXPECT_EQ(store.lookup(query, a)->id, a);  // the previous scan's submap is kept
+  // ... but not once it is out of range or out of tilt.
+  query.translation() << 21, 0, 0;
+  EXPECT_EQ(store.lookup(query, a)->id, b);
+  query.translation() << 15, 0, 0;
+  query.linear() = Eigen::AngleAxisd(deg2rad(4), Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_EQ(store.lookup(query, a), nullptr);  // both are 4 deg off
+  // The paper's literal reading: the closest compatible anchor every scan.
+  SubmapConfig literal;
+  literal.sticky = false;
+  SubmapStore plain(literal, 1.0);
+  plain.insert(nullptr, A, pts);
+  const int b2 = plain.insert(nullptr, B, pts);
+  query.linear().setIdentity();
+  EXPECT_EQ(plain.lookup(query, 0)->id, b2);
+}
+
 TEST(Deskew, UndoesAKnownRotationDuringASweep) {
   // The sensor yaws at 0.8 rad/s; a wall point fixed in the world is observed at 4 azimuth
   // times. After deskew all observations coincide in the frame of the earliest azimuth.
