@@ -75,6 +75,25 @@ int argmax_bin(const PolarScan& s, std::size_t row, int from_bin) {
   return int(std::max_element(r + from_bin, r + s.num_bins) - r);
 }
 
+// One radar-model option off and on: the scan at t_s rendered with `cfg`, then with `enable`
+// applied to it, and the row of the first that points at p_world.
+struct OnOffScans {
+  PolarScan off, on;
+  std::size_t row = 0;
+};
+template <typename Enable>
+OnOffScans render_off_on(const World& w, const GroundTruth& gt, RadarModelConfig cfg, double t_s,
+                         const Eigen::Vector3d& p_world, Enable enable) {
+  const auto T_br = simulated_calibration().lookup("base_link", "navtech");
+  OnOffScans s;
+  s.off = RadarRenderer(w, cfg, 1).render(gt, T_br, t_s, 0, 0);
+  enable(cfg);
+  s.on = RadarRenderer(w, cfg, 1).render(gt, T_br, t_s, 0, 0);
+  const Eigen::Vector3d p_r = (gt.at(t_s) * T_br).inverse() * p_world;
+  s.row = row_towards(s.off, std::atan2(p_r.y(), p_r.x()));
+  return s;
+}
+
 }  // namespace
 
 TEST(SimImu, NoiseFreeGyroAndAccelIntegrateToTheGroundTruth) {
@@ -293,15 +312,14 @@ TEST(SimOutput, WritesAFomoSessionTheReadersAccept) {
 
 TEST(SimRadar, MultipathGhostAppearsAtTwiceTheRangeOnlyWhenEnabled) {
   const World w = world_with_post(30, 20);
-  const auto T_br = simulated_calibration().lookup("base_link", "navtech");
   const GroundTruth gt = standing(Eigen::Matrix3d::Identity(), 1.114);
   RadarModelConfig cfg = quiet_radar();
   cfg.simulated_range_m = 150;
-  const PolarScan plain = RadarRenderer(w, cfg, 1).render(gt, T_br, 0.1, 0, 0);
-  cfg.multipath_ghost = true;
-  const PolarScan ghosted = RadarRenderer(w, cfg, 1).render(gt, T_br, 0.1, 0, 0);
-  const Eigen::Vector3d p_r = (gt.at(0.1) * T_br).inverse() * Eigen::Vector3d(30, 20, 2);
-  const std::size_t row = row_towards(plain, std::atan2(p_r.y(), p_r.x()));
+  const auto s = render_off_on(w, gt, cfg, 0.1, Eigen::Vector3d(30, 20, 2),
+                               [](RadarModelConfig& c) { c.multipath_ghost = true; });
+  const PolarScan& plain = s.off;
+  const PolarScan& ghosted = s.on;
+  const std::size_t row = s.row;
   const int direct = argmax_bin(plain, row, int(5 / plain.range_resolution_m));
   const int ghost_from = int(1.5 * direct);
   const int ghost = argmax_bin(ghosted, row, ghost_from);
@@ -312,7 +330,6 @@ TEST(SimRadar, MultipathGhostAppearsAtTwiceTheRangeOnlyWhenEnabled) {
 
 TEST(SimRadar, DopplerShiftMovesAnApproachedTargetCloserByBetaTimesSpeed) {
   const World w = world_with_post(60, 0);
-  const auto T_br = simulated_calibration().lookup("base_link", "navtech");
   // Driving straight at the post at 10 m/s.
   GroundTruth gt;
   gt.rate_hz = 200;
@@ -322,13 +339,11 @@ TEST(SimRadar, DopplerShiftMovesAnApproachedTargetCloserByBetaTimesSpeed) {
     gt.orientation.emplace_back(Eigen::Matrix3d::Identity());
     gt.speed_m_s.push_back(10);
   }
-  RadarModelConfig cfg = quiet_radar();
-  const PolarScan still = RadarRenderer(w, cfg, 1).render(gt, T_br, 0.3, 0, 0);
-  cfg.doppler_shift = true;
-  const PolarScan shifted = RadarRenderer(w, cfg, 1).render(gt, T_br, 0.3, 0, 0);
-  const Eigen::Vector3d p_r = (gt.at(0.3) * T_br).inverse() * Eigen::Vector3d(60, 0, 2);
-  const std::size_t row = row_towards(still, std::atan2(p_r.y(), p_r.x()));
-  const int b0 = argmax_bin(still, row, int(5 / still.range_resolution_m));
-  const int b1 = argmax_bin(shifted, row, int(5 / still.range_resolution_m));
+  const RadarModelConfig cfg = quiet_radar();
+  const auto s = render_off_on(w, gt, cfg, 0.3, Eigen::Vector3d(60, 0, 2),
+                               [](RadarModelConfig& c) { c.doppler_shift = true; });
+  const PolarScan& still = s.off;
+  const int b0 = argmax_bin(still, s.row, int(5 / still.range_resolution_m));
+  const int b1 = argmax_bin(s.on, s.row, int(5 / still.range_resolution_m));
   EXPECT_NEAR((b0 - b1) * still.range_resolution_m, cfg.doppler_beta_s * 10.0, 0.1);
 }
