@@ -12,6 +12,21 @@ add_compile_options(-Wall -Wextra)
 
 option(TIRO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TIRO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(TIRO_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TIRO_FUZZ "Build the libFuzzer harnesses in tests/fuzz (needs clang)" OFF)
+
+if(TIRO_SANITIZE OR TIRO_FUZZ)
+  # UB is an error, not a warning, so a sanitizer finding fails the test or the fuzz run.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(TIRO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TIRO_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
@@ -78,6 +93,15 @@ if(TIRO_BUILD_TESTS)
   add_test(NAME bench_quick COMMAND bash ${CMAKE_SOURCE_DIR}/tests/bench_quick_check.sh $<TARGET_FILE:tiro>
                                     ${CMAKE_BINARY_DIR}/bench_quick)
   set_tests_properties(bench_quick PROPERTIES TIMEOUT 2400)
+endif()
+
+if(TIRO_FUZZ)
+  # One harness per parser, seeded by scripts/fuzz.sh from the fixtures and from `tiro sim`.
+  foreach(harness polar_png cdr imu_csv trajectory transforms_json config_yaml)
+    add_executable(fuzz_${harness} tests/fuzz/fuzz_${harness}.cpp)
+    target_link_libraries(fuzz_${harness} PRIVATE tiro_io)
+    target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
+  endforeach()
 endif()
 
 if(TIRO_BUILD_BENCHMARKS)
