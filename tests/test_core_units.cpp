@@ -1,6 +1,7 @@
 // Each estimator unit against an analytic case.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -130,6 +131,73 @@ TEST(KStrongest, CraftedAzimuth) {
   for (const auto& p : peaks) EXPECT_GT(std::abs(p.p.x() - 20.5), 1e-9);
 }
 
+namespace {
+// The definition, written plainly: every bin above tau_raw in range (local maxima only when
+// asked), fully sorted by intensity, nearer bin first on ties, the first k kept.
+std::vector<int> k_strongest_bins_by_full_sort(const PolarScan& s, std::size_t a,
+                                               const KStrongestConfig& cfg) {
+  const std::uint8_t* row = s.row(a);
+  std::vector<std::pair<int, int>> cand;  // (-intensity, bin)
+  for (int b = 0; b < s.num_bins; ++b) {
+    const double r = b * s.range_resolution_m + s.range_offset_m;
+    if (r < cfg.r_min_m - 1e-9 || r > cfg.r_max_m + 1e-9 || row[b] <= cfg.tau_raw) continue;
+    if (cfg.peaks_only &&
+        ((b > 0 && row[b - 1] > row[b]) || (b + 1 < s.num_bins && row[b + 1] >= row[b])))
+      continue;
+    cand.emplace_back(-int(row[b]), b);
+  }
+  std::sort(cand.begin(), cand.end());
+  std::vector<int> bins;
+  for (std::size_t i = 0; i < cand.size() && i < std::size_t(cfg.k); ++i)
+    bins.push_back(cand[i].second);
+  return bins;
+}
+}  // namespace
+
+TEST(KStrongest, BlockSkippingGivesExactlyTheFullSortsTopK) {
+  // Rows like a radar's (low noise, a few bright returns, plateaus of equal intensity that test
+  // the tie rule) and rows of pure bright noise where almost no block can be skipped.
+  std::mt19937 rng(11);
+  PolarScan s;
+  s.num_bins = 1000;
+  s.range_resolution_m = 0.1;
+  const int rows = 60;
+  for (int a = 0; a < rows; ++a) {
+    s.azimuth_t_us.push_back(1000 * a);
+    s.encoder.push_back(a);
+    s.azimuth_rad.push_back(0.1 * a);
+  }
+  s.intensity.resize(std::size_t(rows) * s.num_bins);
+  std::uniform_int_distribution<int> noise(0, 70), bright(61, 255), any(0, 255), pos(0, 999);
+  for (int a = 0; a < rows; ++a) {
+    std::uint8_t* row = s.row(a);
+    for (int b = 0; b < s.num_bins; ++b) row[b] = std::uint8_t(a % 3 == 2 ? any(rng) : noise(rng));
+    for (int i = 0; i < 25; ++i) row[pos(rng)] = std::uint8_t(bright(rng));
+    if (a % 3 == 1) std::fill(row + 300, row + 340, std::uint8_t(200));  // a plateau: ties
+  }
+  for (int k : {1, 4, 10, 37}) {
+    for (bool peaks : {false, true}) {
+      KStrongestConfig cfg;
+      cfg.k = k;
+      cfg.peaks_only = peaks;
+      cfg.r_min_m = 5.04;
+      cfg.r_max_m = 93.33;  // off the bin grid: no rounding question at the gates
+      const auto pts = extract_k_strongest(s, cfg);
+      std::size_t next = 0;
+      for (int a = 0; a < rows; ++a) {
+        const auto want = k_strongest_bins_by_full_sort(s, a, cfg);
+        for (int b : want) {
+          ASSERT_LT(next, pts.size());
+          EXPECT_NEAR(pts[next].p.norm(), b * 0.1, 1e-9) << "k " << k << " row " << a;
+          EXPECT_EQ(pts[next].intensity, float(s.row(a)[b]));
+          ++next;
+        }
+      }
+      EXPECT_EQ(next, pts.size()) << "k " << k << " peaks " << peaks;
+    }
+  }
+}
+
 TEST(TiltFilter, DisplacementOfAKnownPointUnderAKnownTilt) {
   // A 3 deg pitch about y lifts a point 50 m ahead by 50 sin(3 deg) = 2.62 m; a point on the
   // rotation axis does not move.
@@ -195,6 +263,37 @@ TEST(Icp2D, RecoversAKnownTransformDespiteOutliers) {
   const auto g = register_icp_2d(source, w, index, far, cfg);
   EXPECT_FALSE(g.success);
   EXPECT_NE(g.failure.find("too few correspondences"), std::string::npos);
+}
+
+TEST(Icp2D, ReusedCorrespondencesGiveTheSameResultAsFreshSearches) {
+  // The neighbour cache must only skip searches whose answer it can prove: the pose, the
+  // iteration count and the pair count equal those of a new KD-tree search every iteration.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-50, 50);
+  std::normal_distribution<double> N(0, 0.05);
+  std::vector<Eigen::Vector2d> target;
+  for (int i = 0; i < 1200; ++i) target.emplace_back(U(rng), U(rng));
+  const PointIndex2D index(target);
+  for (double yaw_deg : {0.3, 1.5, 4.0}) {
+    Eigen::Isometry2d T_true = Eigen::Isometry2d::Identity();
+    T_true.linear() = Eigen::Rotation2Dd(deg2rad(yaw_deg)).toRotationMatrix();
+    T_true.translation() << 0.4, -0.2;
+    std::vector<Eigen::Vector2d> source;
+    for (int i = 0; i < 500; ++i)
+      source.push_back(T_true.inverse() * target[i] + Eigen::Vector2d(N(rng), N(rng)));
+    std::vector<double> w(source.size(), 1.0);
+    IcpConfig cfg;
+    cfg.prior_term = false;
+    const auto cached = register_icp_2d(source, w, index, Eigen::Isometry2d::Identity(), cfg);
+    cfg.reuse_correspondences = false;
+    const auto fresh = register_icp_2d(source, w, index, Eigen::Isometry2d::Identity(), cfg);
+    ASSERT_TRUE(fresh.success) << fresh.failure;
+    EXPECT_GT(fresh.iterations, 3);
+    EXPECT_EQ(cached.iterations, fresh.iterations);
+    EXPECT_EQ(cached.correspondences, fresh.correspondences);
+    EXPECT_EQ(cached.T_target_source.matrix(), fresh.T_target_source.matrix()) << yaw_deg;
+    EXPECT_EQ(cached.rmse_m, fresh.rmse_m);
+  }
 }
 
 namespace {

@@ -1,6 +1,8 @@
 #include "tiro/core/icp2d.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nanoflann.hpp>
 
 #include "tiro/core/geometry.hpp"
@@ -68,6 +70,77 @@ void PointIndex2D::within(const Eigen::Vector2d& q, double radius_m,
   for (const auto& f : found) indices.push_back(f.first);
 }
 
+namespace {
+// The k nearest target points of each source point, kept between ICP iterations. Once the
+// estimate settles, points move by micrometres per iteration and a new KD-tree search would
+// return the same neighbours. The search asks for k + 1: if a point has moved by less than half
+// the gap between its k-th and (k+1)-th neighbour since the search, no other target point can
+// have come nearer than the k kept ones (triangle inequality), so the kept ones are the answer.
+// Their distances are recomputed as nanoflann computes them and put in nanoflann's order, so
+// the result equals a fresh search: the trajectory is unchanged, the searches are fewer.
+class NeighbourCache {
+ public:
+  static constexpr int kMaxKnn = 16;
+  NeighbourCache(const PointIndex2D& target, std::size_t k, std::size_t num_source, bool reuse)
+      : target_(target), k_(k), reuse_(reuse), entries_(num_source) {}
+
+  std::size_t find(std::size_t i, const Eigen::Vector2d& q, std::size_t* idx, double* d2) {
+    Entry& e = entries_[i];
+    if (reuse_ && e.valid && (q - e.query).norm() < e.margin_m) {
+      for (std::size_t j = 0; j < e.count; ++j) {
+        idx[j] = e.idx[j];
+        d2[j] = squared_distance(q, target_.points()[e.idx[j]]);
+      }
+      // Insertion sort, stable like nanoflann's result set (ties keep the search's order).
+      for (std::size_t j = 1; j < e.count; ++j)
+        for (std::size_t m = j; m > 0 && d2[m - 1] > d2[m]; --m) {
+          std::swap(d2[m - 1], d2[m]);
+          std::swap(idx[m - 1], idx[m]);
+        }
+      return e.count;
+    }
+    std::size_t found_idx[kMaxKnn + 1];
+    double found_d2[kMaxKnn + 1];
+    const std::size_t found = target_.knn(q, k_ + 1, found_idx, found_d2);
+    e.valid = true;
+    e.query = q;
+    e.count = std::min(found, k_);
+    // Fewer than k + 1 target points: every point is a neighbour, whatever the motion.
+    e.margin_m = found > k_ ? 0.5 * (std::sqrt(found_d2[k_]) - std::sqrt(found_d2[k_ - 1])) - 1e-9
+                            : std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < e.count; ++j) {
+      e.idx[j] = idx[j] = found_idx[j];
+      d2[j] = found_d2[j];
+    }
+    return e.count;
+  }
+
+ private:
+  // The same arithmetic as nanoflann's L2_Simple_Adaptor::evalMetric (difference target minus
+  // query, summed over x then y), so a cached distance is bit-equal to a searched one.
+  static double squared_distance(const Eigen::Vector2d& q, const Eigen::Vector2d& p) {
+    double result = 0;
+    const double dx = p.x() - q.x();
+    result += dx * dx;
+    const double dy = p.y() - q.y();
+    result += dy * dy;
+    return result;
+  }
+  struct Entry {
+    bool valid = false;
+    Eigen::Vector2d query = Eigen::Vector2d::Zero();
+    double margin_m = 0;
+    std::size_t count = 0;
+    std::size_t idx[kMaxKnn];
+  };
+  const PointIndex2D& target_;
+  std::size_t k_;
+  bool reuse_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace
+
 IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
                           const std::vector<double>& w_src, const PointIndex2D& target,
                           const Eigen::Isometry2d& start, const IcpConfig& cfg,
@@ -75,9 +148,11 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
   IcpResult res;
   const Eigen::Isometry2d initial = prior ? *prior : start;
   res.T_target_source = start;
-  const int k = std::clamp(cfg.knn, 1, 16);
-  std::size_t idx[16];
-  double d2[16];
+  const int k = std::clamp(cfg.knn, 1, NeighbourCache::kMaxKnn);
+  std::size_t idx[NeighbourCache::kMaxKnn];
+  double d2[NeighbourCache::kMaxKnn];
+  NeighbourCache neighbours(target, static_cast<std::size_t>(k), source.size(),
+                            cfg.reuse_correspondences);
   const double max_d2 = cfg.max_correspondence_m * cfg.max_correspondence_m;
   // Prior as four virtual pairs around the weighted source centroid: together they carry the
   // translation information 1/sigma_t^2 and, at distance L = sigma_t/sigma_yaw, the rotation
@@ -111,7 +186,7 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
     buf.clear();
     for (std::size_t i = 0; i < source.size(); ++i) {
       const Eigen::Vector2d s = res.T_target_source * source[i];
-      const std::size_t n = target.knn(s, k, idx, d2);
+      const std::size_t n = neighbours.find(i, s, idx, d2);
       for (std::size_t j = 0; j < n; ++j) {
         if (d2[j] > max_d2) continue;
         const double r = std::sqrt(d2[j]);

@@ -58,6 +58,11 @@ struct IcpConfig {
   /// then froze that scan's yaw error in: 3-4 deg of heading drift over the 2 km winter loop.
   /// Scale it with the gyro (the MTi-30 in FoMo is ~9x noisier). 0.001..10.
   double prior_sigma_yaw_deg = 0.005;
+  /// Keep each source point's k nearest target points between iterations while the point has
+  /// moved less than half the gap to its (k+1)-th neighbour, which proves they are still the
+  /// k nearest (see NeighbourCache in icp2d.cpp). The result is the same as with false (a new
+  /// KD-tree search every iteration); only the time differs. false is there to check that.
+  bool reuse_correspondences = true;
   /// Iteration cap and convergence thresholds on the per-iteration update.
   int max_iterations = 40;
   double converged_translation_m = 1e-4;

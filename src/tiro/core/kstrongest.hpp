@@ -9,8 +9,11 @@
 
 namespace tiro {
 
+/// Upper bound on KStrongestConfig::k (the per-row top list lives on the stack).
+inline constexpr int kMaxK = 100;
+
 struct KStrongestConfig {
-  /// Returns kept per azimuth. Default 10 (paper Table I); range 1..100. More points help
+  /// Returns kept per azimuth. Default 10 (paper Table I); range 1..kMaxK (100). More points help
   /// sparse scenes but add clutter and ICP time.
   int k = 10;
   /// Near-field cut, metres. Default 5 (Table I): removes the vehicle and antenna ringing.

@@ -85,7 +85,7 @@ void validate(const OdometryConfig& c) {
   auto req = [](bool ok, const std::string& what) {
     if (!ok) throw ConfigError("invalid configuration: " + what);
   };
-  req(c.features.k >= 1 && c.features.k <= 1000, "features.k must be in 1..1000");
+  req(c.features.k >= 1 && c.features.k <= kMaxK, "features.k must be in 1..100");
   req(c.features.r_min_m >= 0 && c.features.r_max_m > c.features.r_min_m,
       "features: need 0 <= r_min_m < r_max_m");
   req(c.features.tau_raw >= 0 && c.features.tau_raw <= 255, "features.tau_raw must be in 0..255");

@@ -73,6 +73,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("point_sigma_m", c.icp.point_sigma_m);
     s.field("prior_sigma_m", c.icp.prior_sigma_m);
     s.field("prior_sigma_yaw_deg", c.icp.prior_sigma_yaw_deg);
+    s.field("reuse_correspondences", c.icp.reuse_correspondences);
     s.field("max_iterations", c.icp.max_iterations);
     s.field("converged_translation_m", c.icp.converged_translation_m);
     s.field("converged_rotation_rad", c.icp.converged_rotation_rad);
