@@ -72,6 +72,29 @@ TEST(Madgwick, ConvergesToAKnownStaticTilt) {
   EXPECT_NEAR(rad2deg(rpy0.y()), -20, 1e-9);
 }
 
+TEST(Madgwick, CentripetalCompensationKeepsASteadyTurnLevel) {
+  // A vehicle on level ground driving a circle: 3 m/s at 0.3 rad/s (10 m radius). The
+  // accelerometer feels gravity plus the centripetal 0.9 m/s^2 toward the centre (+y, left).
+  // Taken raw as "up", it pulls the filter toward atan(0.9 / 9.81) = 5.2 deg of roll;
+  // with gyro x velocity removed it stays level.
+  const double v = 3.0, yaw_rate = 0.3, dt = 0.005;
+  const Eigen::Vector3d gyro(0, 0, yaw_rate), velocity_body(v, 0, 0);
+  const Eigen::Vector3d specific_force(0, v * yaw_rate, 9.81);
+  MadgwickFilter raw(0.01), compensated(0.01);
+  for (int k = 0; k < 40 * 200; ++k) {  // 40 s
+    raw.update(gyro, specific_force, dt);
+    compensated.update(gyro, gravity_reference(specific_force, gyro, velocity_body), dt);
+  }
+  const auto tilt_deg = [](const MadgwickFilter& f) {
+    const Eigen::Vector3d up =
+        f.orientation().toRotationMatrix().transpose() * Eigen::Vector3d::UnitZ();
+    return rad2deg(std::acos(std::clamp(up.z(), -1.0, 1.0)));
+  };
+  EXPECT_LT(tilt_deg(compensated), 0.05);
+  EXPECT_GT(tilt_deg(raw), 2.5);  // the effect the compensation removes is there (3.8 deg)
+  EXPECT_NEAR(gravity_reference(specific_force, gyro, velocity_body).y(), 0.0, 1e-12);
+}
+
 TEST(StaticWindow, BiasIsTheMeanGyro) {
   std::vector<ImuSample> s;
   std::mt19937 rng(3);

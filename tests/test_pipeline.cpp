@@ -41,6 +41,28 @@ TEST(EndToEnd, ShortQuarrySequenceStaysWithinAnRteBound) {
       std::size_t(scans));
 }
 
+TEST(EndToEnd, AccelerationCompensatedAttitudeKeepsHeightOnTheQuarryRamps) {
+  // The first 110 s of a quarry run: a start from rest, the 26 deg downhill, the ditch. The
+  // accelerometer feels the vehicle's own acceleration (the start, the turns); with it taken as
+  // gravity, the attitude pitches and the lift turns that into height (16 m off at the end on
+  // this seed). With imu.compensate_acceleration (the default) the 3-D APE must be far lower,
+  // and the horizontal one no worse.
+  const auto on = test::temp_dir("accel_on"), off = test::temp_dir("accel_off");
+  const std::string sim = "run --sim quarry --season winter --seed 5 --duration 110 --quiet --out ";
+  ASSERT_EQ(test::run_tiro(sim + on.string()).exit_code, 0);
+  std::ofstream(off / "off.yaml") << "imu:\n  compensate_acceleration: false\n";
+  ASSERT_EQ(
+      test::run_tiro(sim + off.string() + " --config " + (off / "off.yaml").string()).exit_code, 0);
+  const auto j_on = read_json(on / "summary.json"), j_off = read_json(off / "summary.json");
+  const double ape_on = j_on["ape_rmse_m"].get<double>(),
+               ape_off = j_off["ape_rmse_m"].get<double>();
+  std::printf("3-D APE %.2f m compensated, %.2f m plain; 2-D %.2f / %.2f m\n", ape_on, ape_off,
+              j_on["ape_rmse_2d_m"].get<double>(), j_off["ape_rmse_2d_m"].get<double>());
+  EXPECT_LT(ape_on, 0.5 * ape_off);
+  EXPECT_LT(ape_on, 3.0);
+  EXPECT_LT(j_on["ape_rmse_2d_m"].get<double>(), 1.1 * j_off["ape_rmse_2d_m"].get<double>());
+}
+
 TEST(EndToEnd, SameInputGivesTheSameTrajectory) {
   const auto a = test::temp_dir("det_a"), b = test::temp_dir("det_b");
   for (const auto& d : {a, b})

@@ -44,6 +44,14 @@ void MadgwickFilter::update(const Eigen::Vector3d& g, const Eigen::Vector3d& a_i
   q_ = Eigen::Quaterniond(q0, q1, q2, q3).normalized();
 }
 
+Eigen::Vector3d gravity_reference(const Eigen::Vector3d& accel_m_s2,
+                                  const Eigen::Vector3d& gyro_rad_s,
+                                  const Eigen::Vector3d& velocity_imu_m_s) {
+  // Specific force = a - g, and a body moving at a constant body-frame velocity v while
+  // rotating at w accelerates by w x v.
+  return accel_m_s2 - gyro_rad_s.cross(velocity_imu_m_s);
+}
+
 Eigen::Quaterniond tilt_from_accel(const Eigen::Vector3d& accel) {
   const Eigen::Vector3d a = accel.normalized();
   const double roll = std::atan2(a.y(), a.z());

@@ -27,6 +27,13 @@ class MadgwickFilter {
   Eigen::Quaterniond q_;
 };
 
+/// The gravity part of a specific-force sample on a vehicle moving at velocity_imu_m_s (in the
+/// IMU frame) while turning at gyro_rad_s: the centripetal acceleration gyro x velocity is
+/// removed. At 3 m/s and 0.3 rad/s it is 0.9 m/s^2, which Madgwick would read as 5 deg of roll.
+Eigen::Vector3d gravity_reference(const Eigen::Vector3d& accel_m_s2,
+                                  const Eigen::Vector3d& gyro_rad_s,
+                                  const Eigen::Vector3d& velocity_imu_m_s);
+
 /// Roll and pitch (yaw 0) of the rotation that brings the measured specific force onto +z.
 Eigen::Quaterniond tilt_from_accel(const Eigen::Vector3d& accel);
 

@@ -168,9 +168,10 @@ void Odometry::integrate(const ImuSample& s) {
     if (gap) {
       // Nominal steps over the gap, so the first-order quaternion step stays accurate.
       const int steps = int(std::ceil(dt / nominal_imu_dt_s_));
-      for (int k = 0; k < steps; ++k) madgwick_.update(w_step, s.accel_m_s2, dt / steps);
+      const Eigen::Vector3d a_ref = gravity_source(w_step, s.accel_m_s2);
+      for (int k = 0; k < steps; ++k) madgwick_.update(w_step, a_ref, dt / steps);
     } else {
-      madgwick_.update(w, s.accel_m_s2, dt);
+      madgwick_.update(w, gravity_source(w, s.accel_m_s2), dt);
     }
     attitude_.push(s.t_us, madgwick_.orientation());
   } else {
@@ -179,6 +180,19 @@ void Odometry::integrate(const ImuSample& s) {
     attitude_.push(s.t_us,
                    Eigen::Quaterniond(Eigen::AngleAxisd(gyro_yaw_, Eigen::Vector3d::UnitZ())));
   }
+}
+
+// The accelerometer sample Madgwick takes as "up": with compensate_acceleration, minus the
+// centripetal acceleration from the gyro and the latest registered velocity, brought from the
+// odometry world (which differs from Madgwick's by the accumulated yaw correction) into the
+// IMU frame.
+Eigen::Vector3d Odometry::gravity_source(const Eigen::Vector3d& gyro_rad_s,
+                                         const Eigen::Vector3d& accel_m_s2) const {
+  if (!cfg_.imu.compensate_acceleration || !have_pose_) return accel_m_s2;
+  const Eigen::Matrix3d R_mw_imu = madgwick_.orientation().toRotationMatrix();
+  const Eigen::Matrix3d R_imu_w = R_mw_imu.transpose() * rot_z(-yaw_correction_);
+  return gravity_reference(accel_m_s2, gyro_rad_s, R_imu_w * velocity_world_) -
+         R_imu_w * accel_along_track_world_;
 }
 
 Eigen::Matrix3d Odometry::R_world_base_imu(std::int64_t t_us) const {
@@ -413,11 +427,41 @@ void Odometry::lift_to_6dof(ScanState& s, ScanDiagnostics& d) {
   s.T_est.translation() = T_icp.translation();
 }
 
+// Along-track acceleration for the gravity reference, from the registered positions of the
+// last imu.accel_window_s: the mean velocities of the window's two halves, differenced and
+// projected on the direction of travel. Differencing single scans would multiply the
+// registration's few centimetres of jitter by 1 / dt^2 (metres per second squared of noise);
+// over a second it is about 0.1 m/s^2, and a start or stop lasts a few seconds.
+void Odometry::update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us) {
+  accel_along_track_world_.setZero();
+  if (!T_est) {
+    track_.clear();  // a gap in the registered chain: start the window again
+    return;
+  }
+  track_.push_back({t_us, T_est->translation()});
+  const std::int64_t window_us = static_cast<std::int64_t>(cfg_.imu.accel_window_s * 1e6);
+  while (track_.size() > 2 && track_.back().first - track_[1].first >= window_us)
+    track_.pop_front();
+  if (track_.size() < 3 || track_.back().first - track_.front().first < window_us / 2) return;
+  const auto& a = track_.front();
+  const auto& m = track_[track_.size() / 2];
+  const auto& b = track_.back();
+  const double t_am = double(m.first - a.first) * 1e-6, t_mb = double(b.first - m.first) * 1e-6;
+  if (t_am <= 0 || t_mb <= 0) return;
+  const Eigen::Vector3d v1 = (m.second - a.second) / t_am, v2 = (b.second - m.second) / t_mb;
+  if (v2.norm() < kRestSpeed_m_s) return;
+  const Eigen::Vector3d along = v2.normalized();
+  accel_along_track_world_ = along.dot(v2 - v1) / (0.5 * (t_am + t_mb)) * along;
+}
+
 // Velocity for the next prior and submap management (Sec. III): the deskewed scan is merged
 // into the matched submap, or starts a new one beyond r_submap or theta_tilt.
 void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   if (have_pose_) {
     const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
+    const bool registered =
+        d.status != ScanStatus::kNoSubmap && d.status != ScanStatus::kRegistrationFailed;
+    update_along_track_accel(registered ? &s.T_est : nullptr, s.t0_us);
     if (d.status == ScanStatus::kNoSubmap) {
       // The paper's conservative reset: no registration, so the pose holds and v = 0.
       velocity_world_.setZero();

@@ -4,6 +4,7 @@
 // instant the deskewed cloud describes).
 #pragma once
 
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +33,18 @@ struct ImuConfig {
   /// gyro drifts far less than 0.01 rad/s, while a larger gain lets vehicle accelerations
   /// (braking, centripetal ~0.5 m/s^2 = 3 deg of false tilt) leak into roll/pitch. Range 0..0.5.
   double madgwick_beta = 0.01;
+  /// Remove the vehicle's own acceleration from the accelerometer before Madgwick takes it as
+  /// the gravity direction: the centripetal part (gyro x the radar-odometry velocity, in the
+  /// IMU frame) and the along-track part (change of the registered speed between scans).
+  /// Without it every sustained turn tilts the attitude toward the outside of the turn and
+  /// every start or stop pitches it, and those roll/pitch errors integrate into height through
+  /// the 6-DoF lift (independent loop seed 2: pitch error -1.4 deg for 10 s after the start,
+  /// 1.8 m of height drift over 242 m). Default true; false is the paper's plain Madgwick.
+  bool compensate_acceleration = true;
+  /// Window over which the along-track acceleration is taken from the registered positions, s.
+  /// Default 1: long enough to average a few centimetres of registration jitter down to
+  /// ~0.1 m/s^2, short against a start or a stop (a few seconds). 0.5..5.
+  double accel_window_s = 1.0;
   /// A static window whose gyro std exceeds this (rad/s) raises a warning: it was not static.
   double max_static_gyro_std_rad_s = 0.02;
   /// Rest test on the accelerometer, largest per-axis std (m/s^2). Default 0.15: about 10x the
@@ -159,6 +172,9 @@ class Odometry : public OdometryMethod {
   bool radar_says_moving(const std::vector<RadarPoint>& features);
   void look_for_rest(const ImuSample& s);
   void integrate(const ImuSample& s);
+  void update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us);
+  Eigen::Vector3d gravity_source(const Eigen::Vector3d& gyro_rad_s,
+                                 const Eigen::Vector3d& accel_m_s2) const;
   Eigen::Matrix3d R_world_base_imu(
       std::int64_t t_us) const;  ///< IMU attitude before yaw correction
   Eigen::Matrix3d R_world_radar(std::int64_t t_us) const;
@@ -188,6 +204,11 @@ class Odometry : public OdometryMethod {
   Eigen::Isometry3d T_world_radar_ = Eigen::Isometry3d::Identity();
   std::int64_t t_prev_us_ = 0;
   Eigen::Vector3d velocity_world_ = Eigen::Vector3d::Zero();
+  /// Registered positions (odometry world) over the last imu.accel_window_s, for the
+  /// along-track acceleration.
+  std::deque<std::pair<std::int64_t, Eigen::Vector3d>> track_;
+  /// Along-track acceleration from successive registered velocities (odometry world frame).
+  Eigen::Vector3d accel_along_track_world_ = Eigen::Vector3d::Zero();
   double yaw_correction_ = 0;  ///< heading offset of the estimate w.r.t. the IMU's own yaw
   double yaw_rate_ = 0;        ///< radar-only mode: last estimated yaw rate
   int last_submap_id_ = -1;    ///< submap that received the previous scan
