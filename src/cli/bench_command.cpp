@@ -15,6 +15,8 @@
 #include "figures.hpp"
 #include "pipeline.hpp"
 #include "tiro/core/geometry.hpp"
+#include "tiro/io/fomo_session.hpp"
+#include "tiro/io/fomo_source.hpp"
 #include "tiro/sim/sim_config.hpp"
 
 namespace tiro::cli {
@@ -24,6 +26,9 @@ struct Sequence {
   std::string scenario, trajectory, season;
   std::uint64_t seed;
   double duration_s;
+  /// Empty: tiro's simulator. Otherwise a FoMo session folder written by the independent
+  /// world's gen.py (generated once, then reused).
+  std::string session_dir;
   std::string name() const { return scenario + "_" + season + "_s" + std::to_string(seed); }
 };
 
@@ -35,19 +40,69 @@ const char* kSeasons[4] = {"summer", "fall", "winter", "spring"};
 std::vector<Sequence> paper_protocol() {
   std::vector<Sequence> s;
   for (int i = 0; i < 11; ++i) {
-    s.push_back({"red", "red", kSeasons[i % 4], std::uint64_t(1 + i), 0});
-    if (i < 9) s.push_back({"orange", "orange", kSeasons[(i + 2) % 4], std::uint64_t(101 + i), 0});
+    s.push_back({"red", "red", kSeasons[i % 4], std::uint64_t(1 + i), 0, ""});
+    if (i < 9)
+      s.push_back({"orange", "orange", kSeasons[(i + 2) % 4], std::uint64_t(101 + i), 0, ""});
   }
   return s;
 }
 
 // CI-sized: one red loop and one orange-like quarry section (downhill, ditch, slip).
 std::vector<Sequence> quick_protocol() {
-  return {{"red", "red", "summer", 1, 0}, {"quarry", "orange", "winter", 2, 0}};
+  return {{"red", "red", "summer", 1, 0, ""}, {"quarry", "orange", "winter", 2, 0, ""}};
+}
+
+// The independent world (../shared/independent_world/gen.py, its own terrain, radar, IMU and
+// conventions): loop (flat, urban), ditch (escarpment, trench, side slip) and quarry (summer and
+// winter), seeds 1..seeds. Sessions are cached under OUT/sessions/.
+std::vector<Sequence> independent_protocol(const std::string& out, int seeds) {
+  std::vector<Sequence> s;
+  const std::pair<const char*, const char*> kinds[] = {
+      {"loop", "summer"}, {"ditch", "summer"}, {"quarry", "summer"}, {"quarry", "winter"}};
+  for (int seed = 1; seed <= seeds; ++seed)
+    for (const auto& [kind, season] : kinds) {
+      Sequence q{std::string("iw-") + kind,
+                 kind == std::string("loop") ? "red" : "orange",
+                 season,
+                 std::uint64_t(seed),
+                 0,
+                 ""};
+      q.session_dir = out + "/sessions/" + q.name();
+      s.push_back(q);
+    }
+  return s;
+}
+
+// Runs gen.py for a session that is not cached yet. The folder appears only once complete.
+void generate_independent_session(const Sequence& seq, const std::string& generator) {
+  namespace fs = std::filesystem;
+  if (fs::exists(fs::path(seq.session_dir) / "gt.txt")) return;
+  const std::string partial = seq.session_dir + ".partial";
+  fs::remove_all(partial);
+  fs::create_directories(fs::path(seq.session_dir).parent_path());
+  const std::string cmd = "/usr/bin/python3 '" + generator + "' --kind " + seq.scenario.substr(3) +
+                          " --season " + seq.season + " --seed " + std::to_string(seq.seed) +
+                          " --out '" + partial + "' > '" + partial + ".log' 2>&1";
+  if (std::system(cmd.c_str()) != 0)
+    throw std::runtime_error("independent world generator failed for " + seq.name() + " (see " +
+                             partial + ".log)");
+  fs::remove_all(seq.session_dir);
+  fs::rename(partial, seq.session_dir);
 }
 
 double num(const nlohmann::json& j, const char* k) {
   return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
+}
+
+void write_truth_csv(const Trajectory& gt, const std::string& path) {
+  std::ofstream f(path);
+  f << "t_s,x,y,z,roll_deg,pitch_deg\n";
+  for (const auto& p : gt) {
+    const Eigen::Vector3d rpy = roll_pitch_yaw(p.T_world_body.linear());
+    const Eigen::Vector3d x = p.T_world_body.translation();
+    f << std::fixed << p.t_s << "," << x.x() << "," << x.y() << "," << x.z() << ","
+      << rad2deg(rpy.x()) << "," << rad2deg(rpy.y()) << "\n";
+  }
 }
 
 void write_truth_csv(const sim::Simulator& s, const std::string& path) {
@@ -70,6 +125,9 @@ Runner add_bench_command(CLI::App& app) {
     bool quick = false, no_report = false, report_only = false;
     std::vector<std::string> methods;
     int jobs = 0;
+    std::string suite = "paper";
+    int seeds = 3;
+    std::string generator = std::string(TIRO_SOURCE_DIR) + "/../shared/independent_world/gen.py";
   };
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -84,6 +142,15 @@ Runner add_bench_command(CLI::App& app) {
                   "sequences simulated in parallel, each streamed into all methods (default: "
                   "number of cores)")
       ->check(CLI::Range(1, 256));
+  cmd->add_option("--suite", a->suite,
+                  "paper: tiro's simulator, the paper's protocol; independent: the independent "
+                  "world's loop, ditch and quarry (summer, winter), generated once by gen.py "
+                  "into OUT/sessions (slow: minutes per session, not for CI)")
+      ->check(CLI::IsMember({"paper", "independent"}));
+  cmd->add_option("--seeds", a->seeds, "independent suite: seeds 1..N per kind (default 3)")
+      ->check(CLI::Range(1, 100));
+  cmd->add_option("--generator", a->generator,
+                  "independent suite: path of gen.py (default ../shared/independent_world/gen.py)");
   cmd->add_flag("--no-report", a->no_report, "skip the figures and report");
   cmd->add_flag("--report-only", a->report_only,
                 "run nothing: collect the finished runs of OUT into results.csv and the report");
@@ -93,7 +160,19 @@ Runner add_bench_command(CLI::App& app) {
     if (methods.empty()) {
       methods = all_method_names();
     }
-    const auto seqs = a->quick ? quick_protocol() : paper_protocol();
+    if (a->suite == "independent" && a->quick) {
+      std::fprintf(stderr, "tiro bench: --quick is for the paper suite\n");
+      return 2;
+    }
+    if (a->suite == "independent" && !fs::exists(a->generator)) {
+      std::fprintf(stderr,
+                   "tiro bench: independent world generator %s not found (pass --generator)\n",
+                   a->generator.c_str());
+      return 2;
+    }
+    const auto seqs = a->suite == "independent" ? independent_protocol(a->out, a->seeds)
+                      : a->quick                ? quick_protocol()
+                                                : paper_protocol();
     struct Job {
       Sequence seq;
       std::string method;
@@ -125,12 +204,29 @@ Runner add_bench_command(CLI::App& app) {
           }
         }
         if (todo.empty()) continue;
-        auto cfg = sim::make_simulator_config(seq.scenario, seq.season, seq.seed);
-        if (seq.duration_s > 0) cfg.max_duration_s = seq.duration_s;
-        sim::Simulator simulator(cfg);
+        std::unique_ptr<io::SequenceSource> source;
         fs::create_directories(seq_dir);
-        if (!fs::exists(seq_dir / "truth.csv"))
-          write_truth_csv(simulator, (seq_dir / "truth.csv").string());
+        try {
+          if (seq.session_dir.empty()) {
+            auto cfg = sim::make_simulator_config(seq.scenario, seq.season, seq.seed);
+            if (seq.duration_s > 0) cfg.max_duration_s = seq.duration_s;
+            auto sim = std::make_unique<sim::Simulator>(cfg);
+            if (!fs::exists(seq_dir / "truth.csv"))
+              write_truth_csv(*sim, (seq_dir / "truth.csv").string());
+            source = std::move(sim);
+          } else {
+            generate_independent_session(seq, a->generator);
+            source = std::make_unique<io::FomoSource>(seq.session_dir);
+            if (!fs::exists(seq_dir / "truth.csv"))
+              write_truth_csv(io::FomoSessionReader(seq.session_dir).read_ground_truth(),
+                              (seq_dir / "truth.csv").string());
+          }
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(print_mutex);
+          std::fprintf(stderr, "tiro bench: %s: %s\n", seq.name().c_str(), e.what());
+          continue;  // its runs stay missing; the exit code says so
+        }
+        const io::SequenceSource& simulator = *source;
         std::vector<std::unique_ptr<MethodRun>> runs(todo.size());
         std::vector<std::string> errors(todo.size());
         for (std::size_t k = 0; k < todo.size(); ++k) {
@@ -225,7 +321,9 @@ Runner add_bench_command(CLI::App& app) {
         "tiro bench: %zu runs (%d resumed), %d failed/diverged, %d missing -> %s/results.csv\n",
         jobs.size(), skipped.load(), failed_runs, missing, a->out.c_str());
     std::ofstream(fs::path(a->out) / "bench_meta.json") << nlohmann::json{
-        {"protocol", a->quick ? "quick" : "paper"},
+        {"protocol", a->suite == "independent" ? "independent"
+                     : a->quick                ? "quick"
+                                               : "paper"},
         {"runs_expected", jobs.size()},
         {"runs_missing", missing},
         {"methods", methods},
