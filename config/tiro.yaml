@@ -7,6 +7,7 @@ imu:
   static_window_s: 10              # gyro bias = mean gyro over this initial window
   madgwick_beta: 0.01              # rad/s; not given by the paper (see ImuConfig)
   compensate_acceleration: true    # vehicle acceleration (from gyro + registered velocity) out of the gravity reference
+  accel_lowpass_s: 0.1             # s, accelerometer low-pass against chassis vibration
   accel_window_s: 1                # s, window of registered positions for the along-track acceleration
   max_static_gyro_std_rad_s: 0.02  # warn when the "static" window moved
   max_static_accel_std_m_s2: 0.15  # rest test on the accelerometer (moving-start detection)

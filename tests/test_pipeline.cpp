@@ -43,14 +43,15 @@ TEST(EndToEnd, ShortQuarrySequenceStaysWithinAnRteBound) {
 
 TEST(EndToEnd, AccelerationCompensatedAttitudeKeepsHeightOnTheQuarryRamps) {
   // The first 110 s of a quarry run: a start from rest, the 26 deg downhill, the ditch. The
-  // accelerometer feels the vehicle's own acceleration (the start, the turns); with it taken as
-  // gravity, the attitude pitches and the lift turns that into height (16 m off at the end on
-  // this seed). With imu.compensate_acceleration (the default) the 3-D APE must be far lower,
-  // and the horizontal one no worse.
+  // accelerometer feels the vehicle's own acceleration (the start, the turns); taken as gravity,
+  // the attitude pitches and the lift turns that into height (16 m off at the end on this seed).
+  // The default attitude (imu.compensate_acceleration and imu.accel_lowpass_s) against the
+  // paper's plain Madgwick: the 3-D APE must be far lower, the horizontal one no worse.
   const auto on = test::temp_dir("accel_on"), off = test::temp_dir("accel_off");
   const std::string sim = "run --sim quarry --season winter --seed 5 --duration 110 --quiet --out ";
   ASSERT_EQ(test::run_tiro(sim + on.string()).exit_code, 0);
-  std::ofstream(off / "off.yaml") << "imu:\n  compensate_acceleration: false\n";
+  std::ofstream(off / "off.yaml")
+      << "imu:\n  compensate_acceleration: false\n  accel_lowpass_s: 0\n";
   ASSERT_EQ(
       test::run_tiro(sim + off.string() + " --config " + (off / "off.yaml").string()).exit_code, 0);
   const auto j_on = read_json(on / "summary.json"), j_off = read_json(off / "summary.json");

@@ -285,11 +285,10 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   EXPECT_LE(t_err_2d(gap), 1.5 * t_err_2d(clean));
 
   // The hardest case: the gap where the vehicle turns hardest (largest mean |rate| over 2 s
-  // between 20 s and 80 s). Before the acceleration-compensated attitude: 4.14 % against
-  // 2.69 % clean, 5.08 % without the widened yaw prior. With it: 4.54 % against 1.93 % clean
-  // and 4.43 % without the widening (with a 2 s acceleration window 4.24 / 3.06 / 5.10 %: on
-  // one 90 s run these swing by a third between variants). Asserted: no divergence (within
-  // 2.5x the clean run); the widening is not asserted to help, since it no longer always does.
+  // between 20 s and 80 s). Before the acceleration-compensated, low-passed attitude: 4.14 %
+  // against 2.69 % clean, 5.08 % without the widened yaw prior; with it 4.86 % against 2.67 %
+  // clean (1.82x) and 4.95 % without the widening (on one 90 s run these swing by a third
+  // between variants of the attitude filter). Asserted: no divergence (within 2.5x clean).
   std::int64_t gap_from = 0;
   double best = -1;
   for (std::size_t i = 0; i < imu.size(); i += 20) {

@@ -164,14 +164,23 @@ void Odometry::integrate(const ImuSample& s) {
   }
   const Eigen::Vector3d w_step = gap ? Eigen::Vector3d(0.5 * (w + last_gyro_)) : w;
   last_gyro_ = w;
+  // Low-passed specific force for the gravity reference (imu.accel_lowpass_s): chassis
+  // vibration at an IMU off the rotation axis is metres per second squared at 10-20 Hz.
+  const double tau_s = cfg_.imu.accel_lowpass_s;
+  if (!accel_lp_init_ || tau_s <= 0 || gap) {
+    accel_lp_ = s.accel_m_s2;
+    accel_lp_init_ = true;
+  } else {
+    accel_lp_ += (dt / (tau_s + dt)) * (s.accel_m_s2 - accel_lp_);
+  }
   if (cfg_.imu.source == OrientationSource::kMadgwick) {
     if (gap) {
       // Nominal steps over the gap, so the first-order quaternion step stays accurate.
       const int steps = int(std::ceil(dt / nominal_imu_dt_s_));
-      const Eigen::Vector3d a_ref = gravity_source(w_step, s.accel_m_s2);
+      const Eigen::Vector3d a_ref = gravity_source(w_step, accel_lp_);
       for (int k = 0; k < steps; ++k) madgwick_.update(w_step, a_ref, dt / steps);
     } else {
-      madgwick_.update(w, gravity_source(w, s.accel_m_s2), dt);
+      madgwick_.update(w, gravity_source(w, accel_lp_), dt);
     }
     attitude_.push(s.t_us, madgwick_.orientation());
   } else {

@@ -41,6 +41,14 @@ struct ImuConfig {
   /// the 6-DoF lift (independent loop seed 2: pitch error -1.4 deg for 10 s after the start,
   /// 1.8 m of height drift over 242 m). Default true; false is the paper's plain Madgwick.
   bool compensate_acceleration = true;
+  /// Time constant of a first-order low-pass on the accelerometer before Madgwick, s. Chassis
+  /// vibration at 10-20 Hz rotates an IMU mounted off the rotation axis: 0.1 deg at 15 Hz and
+  /// 0.45 m of lever arm is ~7 m/s^2 of tangential acceleration, which swamps the gradient
+  /// direction Madgwick steps along (the independent world models this; a pitch error after
+  /// the start decayed over 15 s instead of 2 s). 0.1 s attenuates 15 Hz about tenfold and lags
+  /// the ~1 s attitude changes of a vehicle by far less than Madgwick's own response.
+  /// 0 disables. 0..1.
+  double accel_lowpass_s = 0.1;
   /// Window over which the along-track acceleration is taken from the registered positions, s.
   /// Default 1: long enough to average a few centimetres of registration jitter down to
   /// ~0.1 m/s^2, short against a start or a stop (a few seconds). 0.5..5.
@@ -191,8 +199,10 @@ class Odometry : public OdometryMethod {
   std::int64_t last_imu_us_ = 0;
   double gyro_yaw_ = 0;
   Eigen::Vector3d last_gyro_ = Eigen::Vector3d::Zero();  ///< bias-free rate of the last sample
-  double nominal_imu_dt_s_ = 0;                          ///< last regular sample spacing
-  std::int64_t gap_start_us_ = 0, gap_end_us_ = 0;       ///< the latest IMU gap
+  Eigen::Vector3d accel_lp_ = Eigen::Vector3d::Zero();   ///< low-passed specific force
+  bool accel_lp_init_ = false;
+  double nominal_imu_dt_s_ = 0;                     ///< last regular sample spacing
+  std::int64_t gap_start_us_ = 0, gap_end_us_ = 0;  ///< the latest IMU gap
   int gaps_ = 0;
   // Moving start: the gyro bias comes from the first later rest period.
   bool bias_pending_ = false;

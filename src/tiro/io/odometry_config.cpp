@@ -90,6 +90,8 @@ void validate(const OdometryConfig& c) {
       "features: need 0 <= r_min_m < r_max_m");
   req(c.features.tau_raw >= 0 && c.features.tau_raw <= 255, "features.tau_raw must be in 0..255");
   req(c.imu.static_window_s >= 0, "imu.static_window_s must be >= 0");
+  req(c.imu.accel_lowpass_s >= 0 && c.imu.accel_lowpass_s <= 1,
+      "imu.accel_lowpass_s must be in 0..1");
   req(c.imu.accel_window_s >= 0.5 && c.imu.accel_window_s <= 5,
       "imu.accel_window_s must be in 0.5..5");
   req(c.imu.madgwick_beta >= 0 && c.imu.madgwick_beta <= 10, "imu.madgwick_beta must be in 0..10");

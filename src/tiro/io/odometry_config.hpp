@@ -28,6 +28,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("madgwick_beta", c.imu.madgwick_beta);
     s.field("compensate_acceleration", c.imu.compensate_acceleration);
     s.field("accel_window_s", c.imu.accel_window_s);
+    s.field("accel_lowpass_s", c.imu.accel_lowpass_s);
     s.field("max_static_gyro_std_rad_s", c.imu.max_static_gyro_std_rad_s);
     s.field("max_static_accel_std_m_s2", c.imu.max_static_accel_std_m_s2);
     s.field("moving_start_check_s", c.imu.moving_start_check_s);
