@@ -192,9 +192,9 @@ void Odometry::integrate(const ImuSample& s) {
 }
 
 // The accelerometer sample Madgwick takes as "up": with compensate_acceleration, minus the
-// centripetal acceleration from the gyro and the latest registered velocity, brought from the
-// odometry world (which differs from Madgwick's by the accumulated yaw correction) into the
-// IMU frame.
+// vehicle's own acceleration, i.e. the centripetal part (gyro x the latest registered velocity)
+// and the along-track part (update_along_track_accel), both brought from the odometry world
+// (which differs from Madgwick's by the accumulated yaw correction) into the IMU frame.
 Eigen::Vector3d Odometry::gravity_source(const Eigen::Vector3d& gyro_rad_s,
                                          const Eigen::Vector3d& accel_m_s2) const {
   if (!cfg_.imu.compensate_acceleration || !have_pose_) return accel_m_s2;
