@@ -167,3 +167,31 @@ TEST(EvalUnits, KnownDriftGivesKnownRte) {
   EXPECT_NEAR(r.rte100_pct, 2.0, 1e-9);
   EXPECT_NEAR(r.final_error_m, 20.0, 1e-9);
 }
+
+TEST(EvalUnits, PlanarAlignmentNeverMirrorsAStraightStart) {
+  // 60 m straight, then a quarter turn to the left of radius 20 m. The estimate is the same run
+  // with its start rotated by 30 deg and a small lateral wobble. In 2-D the kabsch fit on the
+  // first (straight) quarter may only turn the run about z: a 3-D fit of points with z = 0 can
+  // also roll it over its own line, which mirrors the turn to the right.
+  Trajectory gt, est;
+  const Eigen::AngleAxisd yaw30(0.5236, Eigen::Vector3d::UnitZ());
+  for (int i = 0; i <= 200; ++i) {
+    const double s = i * 0.5;
+    Eigen::Vector3d p = s <= 60 ? Eigen::Vector3d(s, 0, 0)
+                                : Eigen::Vector3d(60 + 20 * std::sin((s - 60) / 20),
+                                                  20 - 20 * std::cos((s - 60) / 20), 0);
+    StampedPose g;
+    g.t_s = i * 0.25;
+    g.T_world_body.translation() = p;
+    gt.push_back(g);
+    StampedPose e = g;
+    e.T_world_body.translation() = yaw30 * (p + Eigen::Vector3d(0, 0.01 * std::sin(i), 0));
+    est.push_back(e);
+  }
+  eval::EvalOptions o;
+  o.alignment = eval::Alignment::kKabsch;
+  o.planar = true;
+  EXPECT_LT(eval::evaluate(gt, est, o).ape_rmse_m, 0.05);
+  o.alignment = eval::Alignment::kFull;
+  EXPECT_LT(eval::evaluate(gt, est, o).ape_rmse_m, 0.05);
+}

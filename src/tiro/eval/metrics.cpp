@@ -78,6 +78,38 @@ std::vector<double> speeds(const std::vector<double>& t, const std::vector<Eigen
   return v;
 }
 
+// The horizontal counterpart of umeyama / kabsch_first_quarter: a rotation about z only.
+// Points of a planar run all have z = 0, and a 3-D fit of a nearly straight stretch is then free
+// to turn the run over about its own line (a 180 deg roll), which mirrors the plane: seen on a
+// run whose first quarter was straight, an estimate that was right to 0.4 % (KITTI) scored 50 m.
+Rigid yaw_fit(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& ref,
+              std::size_t n, bool centre_on_first) {
+  n = std::min({n, est.size(), ref.size()});
+  Eigen::Vector2d mx = Eigen::Vector2d::Zero(), my = Eigen::Vector2d::Zero();
+  if (centre_on_first) {
+    mx = est[0].head<2>();
+    my = ref[0].head<2>();
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      mx += est[i].head<2>();
+      my += ref[i].head<2>();
+    }
+    mx /= double(n);
+    my /= double(n);
+  }
+  double dot = 0, cross = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d e = est[i].head<2>() - mx, r = ref[i].head<2>() - my;
+    dot += e.dot(r);
+    cross += e.x() * r.y() - e.y() * r.x();
+  }
+  Rigid out;
+  out.R = Eigen::AngleAxisd(std::atan2(cross, dot), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d mx3(mx.x(), mx.y(), 0), my3(my.x(), my.y(), 0);
+  out.t = my3 - out.R * mx3;
+  return out;
+}
+
 Eigen::Isometry3d planarize(const Eigen::Isometry3d& T) {
   const Eigen::Matrix3d R = T.linear();
   const double yaw = std::atan2(R(1, 0), R(0, 0));
@@ -303,9 +335,16 @@ EvalResult evaluate(const Trajectory& reference, const Trajectory& estimate,
     ep[k] = est_T[k].translation();
   }
   Rigid align;
-  if (opt.alignment == Alignment::kKabsch) align = kabsch_first_quarter(ep, rp);
-  if (opt.alignment == Alignment::kStart) align = umeyama(ep, rp, 1000);
-  if (opt.alignment == Alignment::kFull) align = umeyama(ep, rp, n);
+  if (opt.planar) {
+    if (opt.alignment == Alignment::kKabsch)
+      align = yaw_fit(ep, rp, static_cast<std::size_t>(0.25 * double(n)), true);
+    if (opt.alignment == Alignment::kStart) align = yaw_fit(ep, rp, 1000, false);
+    if (opt.alignment == Alignment::kFull) align = yaw_fit(ep, rp, n, false);
+  } else {
+    if (opt.alignment == Alignment::kKabsch) align = kabsch_first_quarter(ep, rp);
+    if (opt.alignment == Alignment::kStart) align = umeyama(ep, rp, 1000);
+    if (opt.alignment == Alignment::kFull) align = umeyama(ep, rp, n);
+  }
   for (std::size_t k = 0; k < n; ++k) {
     ep[k] = align.R * ep[k] + align.t;
     est_T[k].linear() = align.R * est_T[k].linear();
