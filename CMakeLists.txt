@@ -37,6 +37,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
+# ROS 2 bags: MCAP chunks (zstd, lz4, CRC-32 from zlib) and rosbag2's SQLite storage.
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(ZLIB REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # Estimation core: no file I/O, only Eigen and nanoflann.
 file(GLOB TIRO_CORE_SRC CONFIGURE_DEPENDS src/tiro/core/*.cpp)
@@ -53,7 +58,8 @@ target_link_libraries(tiro_baselines PUBLIC tiro_core)
 # Readers, writers and configuration.
 file(GLOB TIRO_IO_SRC CONFIGURE_DEPENDS src/tiro/io/*.cpp)
 add_library(tiro_io STATIC ${TIRO_IO_SRC})
-target_link_libraries(tiro_io PUBLIC tiro_core tiro_baselines PkgConfig::DEFLATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(tiro_io PUBLIC tiro_core tiro_baselines PkgConfig::DEFLATE yaml-cpp nlohmann_json::nlohmann_json
+                      PRIVATE PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB SQLite::SQLite3)
 
 # Metrics (FoMo RTE, KITTI, APE), independent of the estimator.
 file(GLOB TIRO_EVAL_SRC CONFIGURE_DEPENDS src/tiro/eval/*.cpp)
@@ -83,7 +89,7 @@ if(TIRO_BUILD_TESTS)
   find_package(GTest REQUIRED)
   file(GLOB TIRO_TEST_SRC CONFIGURE_DEPENDS tests/*.cpp)
   add_executable(tiro_tests ${TIRO_TEST_SRC})
-  target_link_libraries(tiro_tests PRIVATE tiro_run tiro_core tiro_io tiro_eval tiro_sim PNG::PNG GTest::gtest GTest::gtest_main)
+  target_link_libraries(tiro_tests PRIVATE tiro_run tiro_core tiro_io tiro_eval tiro_sim PNG::PNG SQLite::SQLite3 GTest::gtest GTest::gtest_main)
   target_compile_definitions(tiro_tests PRIVATE
     TIRO_BINARY="$<TARGET_FILE:tiro>"
     TIRO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -97,7 +103,7 @@ endif()
 
 if(TIRO_FUZZ)
   # One harness per parser, seeded by scripts/fuzz.sh from the fixtures and from `tiro sim`.
-  foreach(harness polar_png cdr imu_csv trajectory transforms_json config_yaml)
+  foreach(harness polar_png cdr imu_csv trajectory transforms_json config_yaml rosbag ros2_messages)
     add_executable(fuzz_${harness} tests/fuzz/fuzz_${harness}.cpp)
     target_link_libraries(fuzz_${harness} PRIVATE tiro_io)
     target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)

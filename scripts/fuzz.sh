@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
-harnesses=(polar_png cdr imu_csv trajectory transforms_json config_yaml)
+harnesses=(polar_png cdr imu_csv trajectory transforms_json config_yaml rosbag ros2_messages)
 
 TIRO_EXTRA_PACKAGES="clang" bash scripts/setup.sh
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -31,6 +31,14 @@ head -40 "$sim/vectornav.csv" >"$seeds/imu_csv/sim.csv"
 { printf '\0'; head -20 "$sim/gt.txt"; } >"$seeds/trajectory/sim_gt.txt"
 cp "$sim/calib/transforms.json" "$seeds/transforms_json/sim.json"
 cp config/tiro.yaml "$seeds/config_yaml/defaults.yaml"
+# Bags as `tiro sim` writes them, with 64-bin scans so that each seed stays small to mutate.
+mkdir -p "$seeds/rosbag"
+printf 'radar:\n  bins: 64\n' >build-fuzz/small_radar.yaml
+for c in none zstd lz4; do
+  "$tiro" sim --scenario quarry --duration 0.6 --config build-fuzz/small_radar.yaml \
+    --compression "$c" --out "$seeds/rosbag/sim_$c.mcap" --force --quiet >/dev/null
+  rm -f "$seeds/rosbag/sim_$c.mcap.gt_6dof.txt"
+done
 # The real fixtures, wherever the tests find them.
 for root in "${TIRO_FIXTURES:-}" tests/data ../shared/fixtures; do
   [ -n "$root" ] && [ -d "$root" ] || continue

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +39,27 @@ double peak_rss_mb() {
   return ru.ru_maxrss / 1024.0;
 }
 
+/// The methods stamp a pose at its sweep's first azimuth, which is what FoMo names a scan by.
+/// A dataset that names scans by another azimuth (Boreas: the middle one) is scored, and its
+/// benchmark evaluated, at that stamp: the pose is moved there along the motion from the
+/// previous pose (constant velocity, the deskew's own assumption). FoMo runs are untouched.
+StampedPose at_scan_stamp(const StampedPose& pose, const PolarScan& scan,
+                          const std::optional<StampedPose>& previous) {
+  if (scan.azimuth_t_us.empty() || scan.t_us == scan.azimuth_t_us.front()) return pose;
+  const double stamp_s = scan.t_us * 1e-6;
+  StampedPose out = pose;
+  out.t_s = stamp_s;
+  if (!previous || pose.t_s <= previous->t_s) return out;
+  const double f = (stamp_s - pose.t_s) / (pose.t_s - previous->t_s);
+  const Eigen::Isometry3d delta = previous->T_world_body.inverse() * pose.T_world_body;
+  const Eigen::AngleAxisd rot(delta.rotation());
+  Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+  step.linear() = Eigen::AngleAxisd(rot.angle() * f, rot.axis()).toRotationMatrix();
+  step.translation() = delta.translation() * f;
+  out.T_world_body = pose.T_world_body * step;
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::string> all_method_names() {
@@ -45,6 +67,11 @@ std::vector<std::string> all_method_names() {
   names.push_back("cfear");
   names.push_back("orora");
   return names;
+}
+
+bool needs_imu(const std::string& method) {
+  const auto names = io::odometry_method_names();
+  return method != "radar-only" && std::find(names.begin(), names.end(), method) != names.end();
 }
 
 std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::SequenceSource& src,
@@ -92,6 +119,8 @@ struct MethodRun::Impl {
   std::vector<double> proc_ms, decode_ms;
   std::size_t next_imu = 0;
   std::vector<std::string> skip_reasons;
+  std::vector<std::string> notes;            ///< warnings from before the run (a method fallback)
+  std::optional<StampedPose> last_raw_pose;  ///< the method's previous pose, as it stamped it
   Impl(const std::string& dir)
       : out_dir(dir),
         tum((std::filesystem::path(dir) / "trajectory.tum").string(), io::TrajectoryFormat::kTum),
@@ -99,14 +128,23 @@ struct MethodRun::Impl {
               io::TrajectoryFormat::kKitti) {}
 };
 
-MethodRun::MethodRun(const io::SequenceSource& src, const RunOptions& opt,
+MethodRun::MethodRun(const io::SequenceSource& src, const RunOptions& requested,
                      const std::string& out_dir) {
   namespace fs = std::filesystem;
   fs::create_directories(out_dir);
+  RunOptions opt = requested;
+  std::string fallback;
+  if (!src.has_imu() && needs_imu(opt.method)) {
+    // A radar-only dataset (Boreas, Oxford): the IMU methods would wait for IMU data forever.
+    fallback = src.name() + " has no IMU: method " + opt.method + " fell back to radar-only";
+    opt.method = "radar-only";
+    std::fprintf(stderr, "tiro: %s\n", fallback.c_str());
+  }
   std::string cfg_yaml;
   auto method = make_method(opt, src, &cfg_yaml);  // throws ConfigError before any output
   impl_ = std::make_unique<Impl>(out_dir);
   impl_->method = std::move(method);
+  if (!fallback.empty()) impl_->notes.push_back(fallback);
   std::ofstream(fs::path(out_dir) / "config.yaml") << cfg_yaml;
   if (opt.print_config)
     std::fprintf(stderr, "effective configuration (%s):\n%s", opt.method.c_str(), cfg_yaml.c_str());
@@ -135,9 +173,11 @@ double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
   if (m.next_imu < imu.size()) odom.add_imu(imu[m.next_imu++]);
   const ScanResult r = odom.add_scan(scan);
   const auto& d = r.diag;
-  m.tum.write(r.pose);
-  m.kitti.write(r.pose);
-  m.est.push_back(r.pose);
+  const StampedPose pose = at_scan_stamp(r.pose, scan, m.last_raw_pose);
+  m.last_raw_pose = r.pose;
+  m.tum.write(pose);
+  m.kitti.write(pose);
+  m.est.push_back(pose);
   if (d.status != ScanStatus::kImuNotReady) {
     m.proc_ms.push_back(d.ms_total);
     m.decode_ms.push_back(decode_ms);
@@ -147,10 +187,10 @@ double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
   std::fprintf(
       m.diag,
       "%d,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
-      m.sum.scans, r.pose.t_s, to_string(d.status), d.features, d.after_tilt_filter,
-      d.source_voxels, d.submap_points, d.icp_iterations, d.icp_correspondences, d.icp_rmse_m,
-      d.matched_submap, d.inserted_submap, d.submaps, decode_ms, d.ms_features, d.ms_deskew,
-      d.ms_lookup, d.ms_filter, d.ms_icp, d.ms_update, d.ms_total);
+      m.sum.scans, pose.t_s, to_string(d.status), d.features, d.after_tilt_filter, d.source_voxels,
+      d.submap_points, d.icp_iterations, d.icp_correspondences, d.icp_rmse_m, d.matched_submap,
+      d.inserted_submap, d.submaps, decode_ms, d.ms_features, d.ms_deskew, d.ms_lookup, d.ms_filter,
+      d.ms_icp, d.ms_update, d.ms_total);
   ++m.sum.scans;
   return d.ms_total;
 }
@@ -174,7 +214,8 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
   RunSummary& sum = m.sum;
   std::fclose(m.diag);
   m.diag = nullptr;
-  sum.warnings = m.method->warnings();
+  sum.warnings = m.notes;
+  for (const auto& w : m.method->warnings()) sum.warnings.push_back(w);
   for (const auto& r : m.skip_reasons) sum.warnings.push_back("skipped scan: " + r);
   if (sum.skipped_scans > int(m.skip_reasons.size()))
     sum.warnings.push_back(std::to_string(sum.skipped_scans - int(m.skip_reasons.size())) +

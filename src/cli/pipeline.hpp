@@ -42,6 +42,10 @@ struct RunOptions {
 /// All method names: tiro, its ablations, gyro-prior, cfear, orora.
 std::vector<std::string> all_method_names();
 
+/// true for the methods that read the IMU (tiro, its ablations, gyro-prior). On a source without
+/// one, MethodRun runs radar-only instead and records a warning.
+bool needs_imu(const std::string& method);
+
 /// Builds the method (preset + YAML + extrinsics from the source's calibration) and writes
 /// its effective configuration to *config_yaml. Throws ConfigError for unknown methods/keys.
 std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::SequenceSource& src,

@@ -2,8 +2,9 @@
 
 #include "commands.hpp"
 #include "pipeline.hpp"
-#include "tiro/io/fomo_source.hpp"
+#include "tiro/io/error.hpp"
 #include "tiro/io/odometry_config.hpp"
+#include "tiro/io/open_sequence.hpp"
 #include "tiro/sim/sim_config.hpp"
 
 namespace tiro::cli {
@@ -11,6 +12,8 @@ namespace tiro::cli {
 Runner add_run_command(CLI::App& app) {
   struct Args {
     std::string session, sim, season = "winter", config, sim_config, out, method = "tiro";
+    std::string format = "auto", calib;
+    io::BagTopics topics;
     std::uint64_t seed = 1;
     double duration = 0;
     bool quiet = false, strict = false;
@@ -19,7 +22,21 @@ Runner add_run_command(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
       "run", "Run odometry on a FoMo session folder or on the simulator (streamed)");
-  cmd->add_option("session", a->session, "FoMo session folder (navtech/, vectornav.csv, calib/)");
+  cmd->add_option("session", a->session,
+                  "recorded sequence: a FoMo session folder (navtech/, vectornav.csv, calib/), a "
+                  "Boreas or Oxford sequence folder (radar/), a ROS 2 bag (.mcap, .db3) or a "
+                  "rosbag2 folder (metadata.yaml)");
+  cmd->add_option("--format", a->format, "layout of SESSION; auto detects it and prints it")
+      ->check(CLI::IsMember({"auto", "fomo", "boreas", "oxford", "rosbag"}));
+  cmd->add_option("--radar-topic", a->topics.radar,
+                  "ROS 2 bags: navtech_msgs/msg/RadarBScanMsg topic (default: FoMo's "
+                  "/radar/b_scan_msg, else /navtech/b_scan_msg)");
+  cmd->add_option("--imu-topic", a->topics.imu,
+                  "ROS 2 bags: sensor_msgs/msg/Imu topic (default: FoMo's /vn100/data_raw, else "
+                  "/vectornav/data_raw, else /imu/data; none found: radar-only)");
+  cmd->add_option("--calib", a->calib,
+                  "ROS 2 bags: extrinsics from this transforms.json instead of /tf_static")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--sim", a->sim, "stream a simulated scenario instead: red | orange | quarry")
       ->check(CLI::IsMember({"red", "orange", "quarry"}));
   cmd->add_option("--season", a->season, "simulated season")
@@ -61,8 +78,15 @@ Runner add_run_command(CLI::App& app) {
       sim::Simulator simulator(cfg);
       s = run_pipeline(simulator, opt, a->out);
     } else {
-      io::FomoSource src(a->session);
-      s = run_pipeline(src, opt, a->out);
+      io::SequenceFormat format = io::parse_sequence_format(a->format);
+      if (format == io::SequenceFormat::kAuto) {
+        format = io::detect_sequence_format(a->session);
+        if (!a->quiet)
+          std::fprintf(stderr, "tiro: %s is a %s sequence (detected; --format forces one)\n",
+                       a->session.c_str(), io::to_string(format).c_str());
+      }
+      const auto src = io::open_sequence(a->session, format, a->topics, a->calib);
+      s = run_pipeline(*src, opt, a->out);
     }
     std::printf("%s", format_summary(s).c_str());
     std::printf(

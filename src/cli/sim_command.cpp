@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "figures.hpp"
 #include "progress.hpp"
+#include "tiro/io/rosbag.hpp"
 #include "tiro/sim/sim_config.hpp"
 
 namespace tiro::cli {
@@ -16,6 +17,7 @@ Runner add_sim_command(CLI::App& app) {
     double duration = 0;
     std::vector<int> picture_scans;
     bool pictures = false, quiet = false, force = false;
+    std::string compression = "zstd";
   };
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
@@ -29,7 +31,13 @@ Runner add_sim_command(CLI::App& app) {
   cmd->add_option("--config", a->config, "scenario YAML overriding the defaults");
   cmd->add_option("--duration", a->duration, "simulate only the first N seconds (0 = all)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--out", a->out, "session folder to write")->required();
+  cmd->add_option("--out", a->out,
+                  "session folder to write, or X.mcap for a ROS 2 bag (FoMo's topics, /tf_static, "
+                  "ground truth beside it as X.mcap.gt_6dof.txt)")
+      ->required();
+  cmd->add_option("--compression", a->compression, "MCAP chunk compression")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
   cmd->add_flag("--pictures", a->pictures,
                 "also write a top view and a Cartesian image of some scans");
   cmd->add_option("--picture-scan", a->picture_scans,
@@ -38,6 +46,25 @@ Runner add_sim_command(CLI::App& app) {
   cmd->add_flag("--force", a->force, "replace the scans of an existing session folder");
   return [a]() {
     namespace fs = std::filesystem;
+    if (fs::path(a->out).extension() == ".mcap") {
+      if (fs::exists(a->out) && !a->force) {
+        std::fprintf(stderr, "tiro sim: %s exists; use --force to replace it\n", a->out.c_str());
+        return 2;
+      }
+      auto cfg = sim::make_simulator_config(a->scenario, a->season, a->seed, a->config);
+      if (a->duration > 0) cfg.max_duration_s = a->duration;
+      sim::Simulator simulator(cfg);
+      ProgressBar bar("sim " + simulator.name(), simulator.num_scans(), !a->quiet);
+      const auto compression = a->compression == "zstd"  ? io::McapWriter::Compression::kZstd
+                               : a->compression == "lz4" ? io::McapWriter::Compression::kLz4
+                                                         : io::McapWriter::Compression::kNone;
+      io::write_mcap_session(simulator, a->out, compression, [&](std::size_t i, std::size_t n) {
+        bar.update(i, std::to_string(n) + " scans");
+      });
+      std::printf("wrote %s: %zu scans, %.0f s (ground truth: %s.gt_6dof.txt)\n", a->out.c_str(),
+                  simulator.num_scans(), simulator.truth().duration_s(), a->out.c_str());
+      return 0;
+    }
     const fs::path radar_dir = fs::path(a->out) / "navtech";
     if (fs::is_directory(radar_dir) && !fs::is_empty(radar_dir)) {
       if (!a->force) {

@@ -78,11 +78,60 @@ def cdr_bscan(rows):
     return b"\x00\x01\x00\x00" + bytes(body)
 
 
+class Cdr:
+    """Little-endian CDR body with ROS 2's 4-byte encapsulation header."""
+
+    def __init__(self):
+        self.body = bytearray()
+
+    def put(self, fmt, *values):
+        size = struct.calcsize("<" + fmt[0])
+        while len(self.body) % size:
+            self.body.append(0)
+        self.body.extend(struct.pack("<" + fmt, *values))
+
+    def string(self, s):
+        data = s.encode() + b"\x00"
+        self.put("I", len(data))
+        self.body.extend(data)
+
+    def bytes(self):
+        return b"\x00\x01\x00\x00" + bytes(self.body)
+
+
+def cdr_imu():
+    c = Cdr()
+    c.put("iI", 1736000000, 5000000)
+    c.string("vectornav")
+    c.put("dddd", 0, 0, 0, 1)
+    c.put("9d", *([-1.0] + [0.0] * 8))
+    c.put("ddd", 0.01, -0.02, 0.003)
+    c.put("9d", *([0.0] * 9))
+    c.put("ddd", 0.1, 0.2, 9.81)
+    c.put("9d", *([0.0] * 9))
+    return c.bytes()
+
+
+def cdr_tf():
+    c = Cdr()
+    c.put("I", 2)
+    for parent, child, q in (("base_link", "robosense", (0, 0, 1, 0)),
+                             ("robosense", "navtech", (1, 0, 0, 0))):
+        c.put("iI", 1736000000, 0)
+        c.string(parent)
+        c.string(child)
+        c.put("ddd", 0.92, 0.007, 0.121)
+        c.put("dddd", *q)
+    return c.bytes()
+
+
 def main():
     out = sys.argv[1]
     rows = polar_rows(azimuths=8, bins=24)
     write(out, "polar_png", "small.png", png_gray8(rows))
     write(out, "cdr", "small.cdr", cdr_bscan(rows))
+    write(out, "ros2_messages", "imu.cdr", b"\x00" + cdr_imu())
+    write(out, "ros2_messages", "tf.cdr", b"\x01" + cdr_tf())
     imu = ["t,ax,ay,az,lx,ly,lz"]
     for i in range(6):
         imu.append(f"{1736000000000000 + 5000 * i},0.001,-0.002,0.0005,0.1,0.05,9.79")

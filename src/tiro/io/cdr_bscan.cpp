@@ -4,63 +4,14 @@
 #include <cstring>
 #include <numbers>
 
+#include "tiro/io/cdr.hpp"
 #include "tiro/io/error.hpp"
 
 namespace tiro::io {
-namespace {
-
-// CDR aligns each primitive to its size, relative to the byte after the encapsulation header.
-class CdrCursor {
- public:
-  CdrCursor(const std::vector<std::uint8_t>& buf, const std::string& name)
-      : buf_(buf), name_(name) {}
-  template <typename T>
-  T read(const char* what) {
-    align(sizeof(T));
-    need(sizeof(T), what);
-    T v;
-    std::memcpy(&v, &buf_[pos_], sizeof(T));
-    pos_ += sizeof(T);
-    return v;
-  }
-  std::string read_string(const char* what) {
-    const auto len = read<std::uint32_t>(what);
-    need(len, what);
-    std::string s(reinterpret_cast<const char*>(&buf_[pos_]), len);
-    pos_ += len;
-    if (!s.empty() && s.back() == '\0') s.pop_back();
-    return s;
-  }
-  template <typename T>
-  std::vector<T> read_sequence(const char* what) {
-    const auto n = read<std::uint32_t>(what);
-    align(sizeof(T));
-    need(static_cast<std::size_t>(n) * sizeof(T), what);
-    std::vector<T> v(n);
-    if (n) std::memcpy(v.data(), &buf_[pos_], n * sizeof(T));
-    pos_ += n * sizeof(T);
-    return v;
-  }
-
- private:
-  static constexpr std::size_t kOrigin = 4;
-  void align(std::size_t a) { pos_ = kOrigin + ((pos_ - kOrigin + a - 1) / a) * a; }
-  void need(std::size_t n, const char* what) const {
-    if (pos_ > buf_.size() || buf_.size() - pos_ < n)
-      throw InputError(name_, std::string("truncated CDR message while reading ") + what);
-  }
-  const std::vector<std::uint8_t>& buf_;
-  const std::string& name_;
-  std::size_t pos_ = kOrigin;
-};
-
-}  // namespace
 
 BScanMessage decode_bscan_cdr(const std::vector<std::uint8_t>& payload, const std::string& name,
                               const PolarLayout& layout) {
-  if (payload.size() < 4 || payload[0] != 0x00 || payload[1] != 0x01)
-    throw InputError(name, "not a little-endian CDR payload (expected header 00 01)");
-  CdrCursor c(payload, name);
+  CdrReader c(payload.data(), payload.size(), name);
   BScanMessage m;
   m.stamp_sec = c.read<std::int32_t>("header.stamp.sec");
   m.stamp_nanosec = c.read<std::uint32_t>("header.stamp.nanosec");

@@ -1,12 +1,12 @@
 #include "tiro/io/fomo_session.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cstdlib>
 #include <filesystem>
 
 #include "tiro/io/error.hpp"
 #include "tiro/io/imu_csv.hpp"
+#include "tiro/io/stamped_files.hpp"
 #include "tiro/io/trajectory_io.hpp"
 
 namespace fs = std::filesystem;
@@ -18,21 +18,7 @@ FomoSessionReader::FomoSessionReader(const std::string& dir, PolarLayout layout)
   if (!fs::is_directory(dir)) throw InputError(dir, "session folder does not exist");
   const fs::path radar_dir = fs::path(dir) / "navtech";
   if (!fs::is_directory(radar_dir)) throw InputError(radar_dir.string(), "missing radar folder");
-  for (const auto& entry : fs::directory_iterator(radar_dir)) {
-    if (entry.path().extension() != ".png") continue;
-    const std::string stem = entry.path().stem().string();
-    std::int64_t t = 0;
-    const auto [ptr, ec] = std::from_chars(stem.data(), stem.data() + stem.size(), t);
-    if (ec != std::errc() || ptr != stem.data() + stem.size() || t < 0)
-      throw InputError(entry.path().string(), "file name is not a microsecond timestamp");
-    scans_.push_back({t, entry.path().string()});
-  }
-  if (scans_.empty()) throw InputError(radar_dir.string(), "no .png scans");
-  std::sort(scans_.begin(), scans_.end());
-  for (std::size_t i = 1; i < scans_.size(); ++i)
-    if (scans_[i].first == scans_[i - 1].first)
-      throw InputError(scans_[i].second,
-                       "duplicate scan timestamp (also " + scans_[i - 1].second + ")");
+  scans_ = list_stamped_files(radar_dir.string(), ".png");
   if (layout_.expected_bins == 0) {
     // Fix the width from the first scan's IHDR so later scans are checked against it.
     const auto head = read_file_bytes(scans_[0].second);

@@ -1,5 +1,6 @@
 // What the pipeline consumes: scans in time order, the IMU log, extrinsics and (optionally)
-// ground truth. Implemented by the FoMo folder reader and by the simulator (in memory).
+// ground truth. Implemented by the dataset readers (FoMo, Boreas, Oxford, ROS 2 bags) and by the
+// simulator (in memory).
 #pragma once
 
 #include <optional>
@@ -18,6 +19,8 @@ class SequenceSource {
   virtual std::size_t num_scans() const = 0;
   virtual PolarScan scan(std::size_t i) const = 0;
   virtual std::vector<ImuSample> imu() const = 0;
+  /// false for radar-only datasets: the run falls back to a method that needs no IMU.
+  virtual bool has_imu() const { return true; }
   virtual FrameTree calibration() const = 0;
   /// Ground truth for scoring: 6-DoF when available, else positions only.
   virtual std::optional<Trajectory> ground_truth() const = 0;

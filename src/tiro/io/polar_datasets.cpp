@@ -1,0 +1,171 @@
+#include "tiro/io/polar_datasets.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "tiro/io/error.hpp"
+#include "tiro/io/stamped_files.hpp"
+#include "tiro/io/text_table.hpp"
+
+namespace fs = std::filesystem;
+
+namespace tiro::io {
+namespace {
+
+std::string folder_name(const std::string& root) {
+  return fs::path(root).lexically_normal().filename().string();
+}
+
+/// A scan whose embedded stamp disagrees with its file name by more than `tolerance_sweeps` of
+/// its own sweep is not what its name says (a frozen driver re-writing an old scan).
+void check_name_stamp(const PolarScan& scan, std::int64_t name_t_us, const std::string& path,
+                      double tolerance_sweeps) {
+  const std::int64_t sweep_us = scan.azimuth_t_us.back() - scan.azimuth_t_us.front();
+  const auto tolerance_us =
+      std::max<std::int64_t>(1000, static_cast<std::int64_t>(tolerance_sweeps * sweep_us));
+  if (std::abs(scan.t_us - name_t_us) > tolerance_us)
+    throw InputError(path, "embedded azimuth stamp " + std::to_string(scan.t_us) +
+                               " us does not match the file name (" + std::to_string(name_t_us) +
+                               " us)");
+}
+
+Eigen::Matrix3d rotation_zyx(double yaw, double pitch, double roll) {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+}  // namespace
+
+Eigen::Isometry3d read_matrix4_txt(const std::string& path) {
+  TableFormat f;
+  f.delimiter = ' ';
+  f.columns = 4;
+  const auto rows = read_numeric_table(path, f);
+  if (rows.size() != 4)
+    throw InputError(path,
+                     "expected 4 rows of a 4x4 transform, found " + std::to_string(rows.size()));
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m(r, c) = rows[r].values[c];
+  if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
+    throw InputError(path, "last row is not 0 0 0 1", rows[3].line);
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-3 ||
+      std::abs(R.determinant() - 1) > 1e-3)
+    throw InputError(path, "the 3x3 block is not a rotation (orthonormal, determinant 1)");
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  // Re-orthonormalise: calibration files carry 6-8 digits.
+  T.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+  T.translation() = m.topRightCorner<3, 1>();
+  return T;
+}
+
+BoreasSource::BoreasSource(const std::string& dir) : root_(dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir, "sequence folder does not exist");
+  scans_ = list_stamped_files((fs::path(dir) / "radar").string(), ".png");
+  const auto calib = fs::path(dir) / "calib";
+  const Eigen::Isometry3d T_applanix_lidar =
+      read_matrix4_txt((calib / "T_applanix_lidar.txt").string());
+  const Eigen::Isometry3d T_radar_lidar = read_matrix4_txt((calib / "T_radar_lidar.txt").string());
+  calib_ = FrameTree({{"base_link", "navtech", T_applanix_lidar * T_radar_lidar.inverse()}});
+}
+
+std::string BoreasSource::name() const { return folder_name(root_); }
+
+PolarScan BoreasSource::scan(std::size_t i) const {
+  const auto& [name_t_us, path] = scans_.at(i);
+  PolarScan s = read_polar_png(path, boreas_layout(name_t_us));
+  check_name_stamp(s, name_t_us, path, 0.5);
+  return s;
+}
+
+std::optional<Trajectory> BoreasSource::ground_truth() const {
+  const std::string path = (fs::path(root_) / "applanix" / "radar_poses.csv").string();
+  if (!fs::exists(path)) return std::nullopt;
+  TableFormat f;
+  f.columns = 13;
+  f.header = true;
+  const auto rows = read_numeric_table(path, f);
+  require_increasing_time(path, rows);
+  const Eigen::Isometry3d T_radar_base = calib_.lookup("navtech", "base_link");
+  Trajectory gt;
+  for (const auto& r : rows) {
+    const auto& v = r.values;
+    StampedPose p;
+    p.t_s = v[0] * 1e-6;
+    Eigen::Isometry3d T_enu_radar = Eigen::Isometry3d::Identity();
+    T_enu_radar.linear() = rotation_zyx(v[9], v[8], v[7]);
+    T_enu_radar.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+    p.T_world_body = T_enu_radar * T_radar_base;
+    gt.push_back(p);
+  }
+  if (gt.empty()) throw InputError(path, "no poses");
+  return gt;
+}
+
+OxfordSource::OxfordSource(const std::string& dir) : root_(dir) {
+  if (!fs::is_directory(dir)) throw InputError(dir, "sequence folder does not exist");
+  const fs::path radar = fs::path(dir) / "radar";
+  const fs::path stamps = fs::path(dir) / "radar.timestamps";
+  if (!fs::exists(stamps)) {
+    scans_ = list_stamped_files(radar.string(), ".png");
+    return;
+  }
+  TableFormat f;
+  f.delimiter = ' ';
+  f.columns = 2;
+  const auto rows = read_numeric_table(stamps.string(), f);
+  require_increasing_time(stamps.string(), rows);
+  for (const auto& r : rows) {
+    const auto t = static_cast<std::int64_t>(std::llround(r.values[0]));
+    scans_.push_back({t, (radar / (std::to_string(t) + ".png")).string()});
+  }
+  if (scans_.empty()) throw InputError(stamps.string(), "no scans listed");
+}
+
+std::string OxfordSource::name() const { return folder_name(root_); }
+
+PolarScan OxfordSource::scan(std::size_t i) const {
+  const auto& [name_t_us, path] = scans_.at(i);
+  PolarScan s = read_polar_png(path, oxford_layout());
+  // Which azimuth names an Oxford file is not documented: accept up to one sweep either way.
+  check_name_stamp(s, name_t_us, path, 1.0);
+  return s;
+}
+
+FrameTree OxfordSource::calibration() const {
+  Eigen::Isometry3d T_base_radar = Eigen::Isometry3d::Identity();
+  T_base_radar.linear() =
+      Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  return FrameTree({{"base_link", "navtech", T_base_radar}});
+}
+
+std::optional<Trajectory> OxfordSource::ground_truth() const {
+  const std::string path = (fs::path(root_) / "gt" / "radar_odometry.csv").string();
+  if (!fs::exists(path)) return std::nullopt;
+  TableFormat f;
+  f.columns = 10;
+  f.header = true;
+  const auto rows = read_numeric_table(path, f);
+  const Eigen::Isometry3d T_base_radar = calibration().lookup("base_link", "navtech");
+  Trajectory gt;
+  Eigen::Isometry3d T_first_radar = Eigen::Isometry3d::Identity();
+  for (const auto& r : rows) {
+    const auto& v = r.values;
+    if (gt.empty()) gt.push_back({v[1] * 1e-6, Eigen::Isometry3d::Identity()});
+    if (v[0] * 1e-6 <= gt.back().t_s)
+      throw InputError(path, "source_timestamp does not increase", r.line);
+    Eigen::Isometry3d rel = Eigen::Isometry3d::Identity();
+    rel.linear() = rotation_zyx(v[7], v[6], v[5]);
+    rel.translation() = Eigen::Vector3d(v[2], v[3], v[4]);
+    T_first_radar = T_first_radar * rel;
+    gt.push_back({v[0] * 1e-6, T_base_radar * T_first_radar * T_base_radar.inverse()});
+  }
+  if (gt.empty()) throw InputError(path, "no poses");
+  return gt;
+}
+
+}  // namespace tiro::io
