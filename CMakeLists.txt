@@ -46,7 +46,8 @@ find_package(SQLite3 REQUIRED)
 # Estimation core: no file I/O, only Eigen and nanoflann.
 file(GLOB TIRO_CORE_SRC CONFIGURE_DEPENDS src/tiro/core/*.cpp)
 add_library(tiro_core STATIC ${TIRO_CORE_SRC})
-target_include_directories(tiro_core PUBLIC src)
+target_include_directories(tiro_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                                            $<INSTALL_INTERFACE:include>)
 target_link_libraries(tiro_core PUBLIC Eigen3::Eigen nanoflann::nanoflann)
 
 # Baselines the paper compares against (CFEAR-3, ORORA with ORB and robust estimators). They use
@@ -84,6 +85,27 @@ add_executable(tiro ${TIRO_CLI_SRC})
 target_link_libraries(tiro PRIVATE tiro_run tiro_core tiro_io tiro_eval tiro_sim CLI11::CLI11 Threads::Threads)
 target_compile_definitions(tiro PRIVATE TIRO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+# `cmake --install build --prefix P` installs the headers, the libraries, the tiro program and a
+# CMake package: find_package(tiro) gives tiro::core, tiro::baselines, tiro::io, tiro::eval and
+# tiro::sim (static libraries; tiroConfig.cmake finds their Debian dependencies).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+foreach(lib core baselines io eval sim)
+  set_target_properties(tiro_${lib} PROPERTIES EXPORT_NAME ${lib} POSITION_INDEPENDENT_CODE ON)
+endforeach()
+install(TARGETS tiro_core tiro_baselines tiro_io tiro_eval tiro_sim EXPORT tiroTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS tiro RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY src/tiro DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT tiroTargets NAMESPACE tiro:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tiro)
+configure_package_config_file(cmake/tiroConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/tiroConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tiro)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tiroConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tiroConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/tiroConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tiro)
+
 if(TIRO_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -99,6 +121,11 @@ if(TIRO_BUILD_TESTS)
   add_test(NAME bench_quick COMMAND bash ${CMAKE_SOURCE_DIR}/tests/bench_quick_check.sh $<TARGET_FILE:tiro>
                                     ${CMAKE_BINARY_DIR}/bench_quick)
   set_tests_properties(bench_quick PROPERTIES TIMEOUT 2400)
+  # Installs into a scratch prefix, then configures, builds and runs tests/consumer against it.
+  add_test(NAME install_consumer
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/consumer/check_install.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_BINARY_DIR}/install_check)
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
 endif()
 
 if(TIRO_FUZZ)

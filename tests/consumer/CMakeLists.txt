@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.25)
+project(tiro_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(tiro 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE tiro::core tiro::io tiro::eval tiro::sim)
