@@ -14,6 +14,15 @@ option(TIRO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TIRO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(TIRO_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TIRO_FUZZ "Build the libFuzzer harnesses in tests/fuzz (needs clang)" OFF)
+# The Python module needs position-independent static libraries, and cannot be loaded into an
+# uninstrumented python3 when built with the sanitizers.
+if(TIRO_SANITIZE OR TIRO_FUZZ)
+  set(TIRO_PYTHON_DEFAULT OFF)
+else()
+  set(TIRO_PYTHON_DEFAULT ON)
+endif()
+option(TIRO_BUILD_PYTHON "Build the `tiro` Python module (pybind11) into build/python" ${TIRO_PYTHON_DEFAULT})
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 if(TIRO_SANITIZE OR TIRO_FUZZ)
   # UB is an error, not a warning, so a sanitizer finding fails the test or the fuzz run.
@@ -85,13 +94,26 @@ add_executable(tiro ${TIRO_CLI_SRC})
 target_link_libraries(tiro PRIVATE tiro_run tiro_core tiro_io tiro_eval tiro_sim CLI11::CLI11 Threads::Threads)
 target_compile_definitions(tiro PRIVATE TIRO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+if(TIRO_BUILD_PYTHON)
+  # Debian's python3 (the one with python3-numpy), whatever python3 is first on PATH.
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "python3 the module is built for")
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG REQUIRED)
+  # NO_EXTRAS: no LTO (it only slows the build of one thin binding file).
+  pybind11_add_module(tiro_python MODULE NO_EXTRAS python/tiro_module.cpp)
+  set_target_properties(tiro_python PROPERTIES OUTPUT_NAME tiro
+                                               LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_link_libraries(tiro_python PRIVATE tiro_run tiro_core tiro_io tiro_eval)
+  target_compile_definitions(tiro_python PRIVATE TIRO_VERSION="${PROJECT_VERSION}")
+endif()
+
 # `cmake --install build --prefix P` installs the headers, the libraries, the tiro program and a
 # CMake package: find_package(tiro) gives tiro::core, tiro::baselines, tiro::io, tiro::eval and
 # tiro::sim (static libraries; tiroConfig.cmake finds their Debian dependencies).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 foreach(lib core baselines io eval sim)
-  set_target_properties(tiro_${lib} PROPERTIES EXPORT_NAME ${lib} POSITION_INDEPENDENT_CODE ON)
+  set_target_properties(tiro_${lib} PROPERTIES EXPORT_NAME ${lib})
 endforeach()
 install(TARGETS tiro_core tiro_baselines tiro_io tiro_eval tiro_sim EXPORT tiroTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -126,6 +148,12 @@ if(TIRO_BUILD_TESTS)
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/consumer/check_install.sh ${CMAKE_BINARY_DIR}
                    ${CMAKE_BINARY_DIR}/install_check)
   set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+  if(TIRO_BUILD_PYTHON)
+    add_test(NAME python_pytest
+             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+    set_tests_properties(python_pytest PROPERTIES TIMEOUT 900 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TIRO_BINARY=$<TARGET_FILE:tiro>;TIRO_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  endif()
 endif()
 
 if(TIRO_FUZZ)

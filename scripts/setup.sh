@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(cmake g++ make pkg-config libeigen3-dev libnanoflann-dev libpng-dev zlib1g-dev
   libdeflate-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev
-  libbenchmark-dev python3-matplotlib libzstd-dev liblz4-dev libsqlite3-dev)
+  libbenchmark-dev python3-matplotlib libzstd-dev liblz4-dev libsqlite3-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest)
 # Callers add what only they need (scripts/fuzz.sh: clang for libFuzzer).
 read -r -a extra <<<"${TIRO_EXTRA_PACKAGES:-}"
 packages+=("${extra[@]}")

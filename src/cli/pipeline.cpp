@@ -76,11 +76,16 @@ bool needs_imu(const std::string& method) {
 
 std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::SequenceSource& src,
                                             std::string* config_yaml) {
+  return make_method(opt, src.calibration(), config_yaml);
+}
+
+std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::FrameTree& calibration,
+                                            std::string* config_yaml) {
   if (opt.method == "orora") {
     OroraConfig cfg;
     if (!opt.config_path.empty()) io::load_orora_config(opt.config_path, cfg);
     OdometryConfig tmp;
-    io::set_extrinsics(tmp, src.calibration());
+    io::set_extrinsics(tmp, calibration);
     cfg.T_base_radar = tmp.T_base_radar;
     *config_yaml = "# method: orora\n" + io::orora_config_yaml(cfg) + "\n";
     return std::make_unique<OroraOdometry>(cfg);
@@ -89,7 +94,7 @@ std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::Seq
     CfearConfig cfg;
     if (!opt.config_path.empty()) io::load_cfear_config(opt.config_path, cfg);
     OdometryConfig tmp;
-    io::set_extrinsics(tmp, src.calibration());
+    io::set_extrinsics(tmp, calibration);
     cfg.T_base_radar = tmp.T_base_radar;
     *config_yaml = "# method: cfear\n" + io::cfear_config_yaml(cfg) + "\n";
     return std::make_unique<CfearOdometry>(cfg);
@@ -97,7 +102,7 @@ std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::Seq
   OdometryConfig cfg = io::odometry_preset(opt.method);
   if (!opt.config_path.empty()) io::load_odometry_config(opt.config_path, cfg);
   io::validate(cfg);
-  io::set_extrinsics(cfg, src.calibration());
+  io::set_extrinsics(cfg, calibration);
   *config_yaml = "# method: " + opt.method + "\n" + io::odometry_config_yaml(cfg) + "\n";
   return std::make_unique<Odometry>(cfg);
 }

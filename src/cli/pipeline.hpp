@@ -50,6 +50,9 @@ bool needs_imu(const std::string& method);
 /// its effective configuration to *config_yaml. Throws ConfigError for unknown methods/keys.
 std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::SequenceSource& src,
                                             std::string* config_yaml);
+/// The same with the extrinsics given directly (the Python module's Odometry).
+std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::FrameTree& calibration,
+                                            std::string* config_yaml);
 
 /// One method's run over a sequence, fed scan by scan, so that several methods can share one
 /// (simulated) stream. Writes the run folder as it goes; finish() scores it and writes

@@ -85,7 +85,7 @@ class Cdr:
         self.body = bytearray()
 
     def put(self, fmt, *values):
-        size = struct.calcsize("<" + fmt[0])
+        size = struct.calcsize("<" + fmt.lstrip("0123456789")[0])
         while len(self.body) % size:
             self.body.append(0)
         self.body.extend(struct.pack("<" + fmt, *values))
