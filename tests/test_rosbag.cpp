@@ -300,3 +300,29 @@ TEST(Rosbag, MissingExtrinsicsAskForCalibAndCalibReplacesTfStatic) {
                   .lookup("base_link", "navtech")
                   .isApprox(sim.calibration().lookup("base_link", "navtech")));
 }
+
+TEST(Rosbag, EveryTruncationOfAMessageIsAnInputError) {
+  // Each prefix of valid payloads: a reader must say "truncated", never allocate what a cut
+  // length field claims, never read past the end (fuzzing found a sequence whose alignment had
+  // already passed the end of the buffer: a read out of bounds, which the sanitizer build catches).
+  PolarScan scan;
+  scan.num_bins = 3;
+  for (int a = 0; a < 5; ++a) {
+    scan.azimuth_t_us.push_back(1000 + a);
+    scan.encoder.push_back(std::uint16_t(a * 14));
+  }
+  scan.intensity.assign(15, 7);
+  ImuSample imu;
+  imu.t_us = 5;
+  const auto bscan = io::encode_bscan_cdr(scan, "navtech");
+  const auto imu_msg = io::encode_imu_cdr(imu, "vectornav");
+  const auto tf = io::encode_tf_message_cdr({{"a", "b", Eigen::Isometry3d::Identity()}}, 0);
+  EXPECT_EQ(io::decode_bscan_cdr(bscan, "full").scan.num_azimuths(), 5u);
+  for (std::size_t n = 0; n < bscan.size(); ++n)
+    EXPECT_THROW(io::decode_bscan_cdr({bscan.begin(), bscan.begin() + n}, "cut"), io::InputError)
+        << n;
+  for (std::size_t n = 0; n < imu_msg.size(); ++n)
+    EXPECT_THROW(io::decode_imu_cdr(imu_msg.data(), n, "cut"), io::InputError) << n;
+  for (std::size_t n = 0; n < tf.size(); ++n)
+    EXPECT_THROW(io::decode_tf_message_cdr(tf.data(), n, "cut"), io::InputError) << n;
+}

@@ -40,7 +40,8 @@ class CdrReader {
   std::vector<T> read_sequence(const char* what) {
     const auto n = read<std::uint32_t>(what);
     align(sizeof(T));
-    if (n > (size_ - pos_) / sizeof(T))
+    // Alignment may already have stepped past the end: check that before the subtraction.
+    if (pos_ > size_ || n > (size_ - pos_) / sizeof(T))
       throw InputError(name_, std::string("truncated CDR message while reading ") + what);
     std::vector<T> v(n);
     if (n) std::memcpy(v.data(), data_ + pos_, n * sizeof(T));
