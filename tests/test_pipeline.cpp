@@ -8,6 +8,7 @@
 #include "test_helpers.hpp"
 #include "tiro/io/error.hpp"
 #include "tiro/io/odometry_config.hpp"
+#include "tiro/io/text_table.hpp"
 #include "tiro/io/trajectory_io.hpp"
 
 using namespace tiro;
@@ -39,6 +40,24 @@ TEST(EndToEnd, ShortQuarrySequenceStaysWithinAnRteBound) {
   EXPECT_EQ(
       io::read_trajectory((dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum).size(),
       std::size_t(scans));
+  // The report: its figures, and the attitude behind the pitch/roll figure, which must follow
+  // the ground truth down the 26 deg descent.
+  for (const char* f : {"report.md", "trajectory.png", "side_view.png", "attitude.png"})
+    EXPECT_GT(fs::exists(dir / f) ? fs::file_size(dir / f) : 0, 300u) << f;
+  io::TableFormat csv;
+  csv.columns = 12;
+  csv.header = true;
+  const auto rows = io::read_numeric_table((dir / "aligned.csv").string(), csv);
+  std::vector<double> pitch_error;
+  double steepest = 0;
+  for (const auto& r : rows) {
+    steepest = std::max(steepest, std::abs(r.values[11]));
+    pitch_error.push_back(std::abs(r.values[9] - r.values[11]));
+  }
+  std::nth_element(pitch_error.begin(), pitch_error.begin() + pitch_error.size() / 2,
+                   pitch_error.end());
+  EXPECT_GT(steepest, 20.0);
+  EXPECT_LT(pitch_error[pitch_error.size() / 2], 1.0) << "median |pitch error| (deg)";
 }
 
 TEST(EndToEnd, AccelerationCompensatedAttitudeKeepsHeightOnTheQuarryRamps) {

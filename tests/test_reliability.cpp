@@ -180,6 +180,21 @@ TEST(Reliability, FrozenRadarRepeatsAreSkippedAndStampsOnlyIncrease) {
   const auto traj =
       io::read_trajectory((dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum);
   for (std::size_t k = 1; k < traj.size(); ++k) ASSERT_GT(traj[k].t_s, traj[k - 1].t_s) << k;
+  // skipped.csv (the report marks them on the track): each repeat by its index in the source,
+  // placed after the pose of scan 99.
+  std::ifstream sk(dir / "skipped.csv");
+  std::string line;
+  std::getline(sk, line);
+  EXPECT_EQ(line, "scan,after_t_s,reason");
+  std::vector<int> indices;
+  while (std::getline(sk, line)) {
+    indices.push_back(std::stoi(line.substr(0, line.find(','))));
+    const double after = std::stod(line.substr(line.find(',') + 1));
+    EXPECT_NEAR(after, traj[99].t_s, 1e-6) << line;
+  }
+  ASSERT_EQ(indices.size(), 20u);
+  EXPECT_EQ(indices.front(), 100);
+  EXPECT_EQ(indices.back(), 119);
 }
 
 TEST(Reliability, ScanFileWhoseStampsDoNotMatchItsNameIsRejected) {

@@ -39,7 +39,7 @@ Runner add_demo_command(CLI::App& app) {
     const RunSummary s = run_pipeline(src, opt, run_dir);
     std::printf("%s", format_summary(s).c_str());
     std::printf("[3/3] figures\n");
-    run_figure_script({"run", run_dir, session + "/gt_6dof.txt"});
+    run_figure_script({"run", run_dir});
     std::printf("report: %s/report.md (trajectory figure %s/trajectory.png)\n", run_dir.c_str(),
                 run_dir.c_str());
     return s.error.empty() ? 0 : 2;

@@ -11,7 +11,13 @@
 namespace tiro::cli {
 
 bool run_figure_script(const std::vector<std::string>& args) {
-  std::string cmd = "/usr/bin/python3 '" + std::string(TIRO_SOURCE_DIR) + "/scripts/figures.py'";
+  const std::string script = std::string(TIRO_SOURCE_DIR) + "/scripts/figures.py";
+  if (!std::filesystem::exists(script)) {
+    std::fprintf(stderr, "tiro: figures skipped: %s is not there (moved source tree?)\n",
+                 script.c_str());
+    return false;
+  }
+  std::string cmd = "/usr/bin/python3 '" + script + "'";
   for (const auto& a : args) cmd += " '" + a + "'";
   const int rc = std::system(cmd.c_str());
   if (rc != 0) std::fprintf(stderr, "tiro: figure script failed (%d): %s\n", rc, cmd.c_str());

@@ -15,6 +15,7 @@
 
 #include "progress.hpp"
 #include "report_json.hpp"
+#include "tiro/core/geometry.hpp"
 #include "tiro/io/error.hpp"
 #include "tiro/io/odometry_config.hpp"
 #include "tiro/io/trajectory_io.hpp"
@@ -126,6 +127,12 @@ struct MethodRun::Impl {
   std::vector<std::string> skip_reasons;
   std::vector<std::string> notes;            ///< warnings from before the run (a method fallback)
   std::optional<StampedPose> last_raw_pose;  ///< the method's previous pose, as it stamped it
+  struct Skipped {
+    int scan;
+    double after_t_s;
+    std::string reason;
+  };
+  std::vector<Skipped> skipped;
   Impl(const std::string& dir)
       : out_dir(dir),
         tum((std::filesystem::path(dir) / "trajectory.tum").string(), io::TrajectoryFormat::kTum),
@@ -203,6 +210,8 @@ double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
 void MethodRun::stop(const std::string& error) { impl_->sum.error = error; }
 
 void MethodRun::skip(const std::string& reason) {
+  impl_->skipped.push_back({impl_->sum.scans + impl_->sum.skipped_scans,
+                            impl_->est.empty() ? NAN : impl_->est.back().t_s, reason});
   ++impl_->sum.skipped_scans;
   // Keep the summary readable on a badly broken session: the first few reasons, then a count.
   if (impl_->skip_reasons.size() < kMaxSkipWarnings) impl_->skip_reasons.push_back(reason);
@@ -229,6 +238,7 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
   sum.p99_ms_per_scan = percentile(m.proc_ms, 0.99);
   sum.decode_ms_median = percentile(m.decode_ms, 0.5);
   sum.peak_rss_mb = peak_rss_mb();
+  std::optional<Trajectory> gt_used;
   if (!m.est.empty()) {
     std::optional<Trajectory> gt;
     try {
@@ -240,6 +250,7 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
       try {
         sum.eval3d = evaluate_run(*gt, m.est, false);
         sum.eval2d = evaluate_run(*gt, m.est, true);
+        gt_used = std::move(gt);
       } catch (const std::invalid_argument& e) {
         sum.warnings.push_back(std::string("evaluation failed: ") + e.what());
       }
@@ -247,15 +258,44 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
   }
   const std::string& out_dir = m.out_dir;
   if (sum.eval2d) {
-    // Aligned, associated positions for figures (horizontal evaluation).
+    // Aligned (as scored: 3-D, kabsch), associated positions for the report's figures, with the
+    // roll and pitch of both (the estimate's own, unaligned, gravity-levelled attitude; the
+    // ground truth's only when it has orientations, NaN otherwise).
     std::ofstream f(fs::path(out_dir) / "aligned.csv");
-    f << "t_s,gt_x,gt_y,gt_z,est_x,est_y,est_z,error_m\n";
+    f << "t_s,gt_x,gt_y,gt_z,est_x,est_y,est_z,error_m,est_roll_deg,est_pitch_deg,gt_roll_deg,"
+         "gt_pitch_deg\n";
     const auto& e = *sum.eval3d;
-    for (std::size_t k = 0; k < e.t_s.size(); ++k)
+    const auto nearest = [](const Trajectory& traj, double t) -> const StampedPose& {
+      auto it = std::lower_bound(traj.begin(), traj.end(), t,
+                                 [](const StampedPose& p, double v) { return p.t_s < v; });
+      if (it == traj.end()) return traj.back();
+      if (it != traj.begin() && t - std::prev(it)->t_s < it->t_s - t) --it;
+      return *it;
+    };
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    for (std::size_t k = 0; k < e.t_s.size(); ++k) {
+      const Eigen::Vector3d est_rpy =
+          roll_pitch_yaw(nearest(m.est, e.t_s[k]).T_world_body.linear());
+      Eigen::Vector3d gt_rpy = Eigen::Vector3d::Constant(NAN);
+      if (e.ref_has_orientation)
+        gt_rpy = roll_pitch_yaw(nearest(*gt_used, e.t_s[k]).T_world_body.linear());
       f << std::fixed << e.t_s[k] << "," << e.ref_positions[k].x() << "," << e.ref_positions[k].y()
         << "," << e.ref_positions[k].z() << "," << e.est_positions[k].x() << ","
         << e.est_positions[k].y() << "," << e.est_positions[k].z() << ","
-        << (e.est_positions[k] - e.ref_positions[k]).norm() << "\n";
+        << (e.est_positions[k] - e.ref_positions[k]).norm() << "," << est_rpy.x() * kDeg << ","
+        << est_rpy.y() * kDeg << "," << gt_rpy.x() * kDeg << "," << gt_rpy.y() * kDeg << "\n";
+    }
+  }
+  {
+    // Scans left out of the run, placed after the last pose before them (for the track figure).
+    std::ofstream f(fs::path(out_dir) / "skipped.csv");
+    f << "scan,after_t_s,reason\n";
+    for (const auto& sk : m.skipped) {
+      std::string reason = sk.reason;
+      std::replace(reason.begin(), reason.end(), ',', ';');
+      std::replace(reason.begin(), reason.end(), '\n', ' ');
+      f << sk.scan << "," << std::fixed << sk.after_t_s << "," << reason << "\n";
+    }
   }
   nlohmann::json j;
   j["method"] = sum.method;

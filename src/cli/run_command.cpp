@@ -1,6 +1,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "figures.hpp"
 #include "pipeline.hpp"
 #include "tiro/io/error.hpp"
 #include "tiro/io/odometry_config.hpp"
@@ -16,7 +17,7 @@ Runner add_run_command(CLI::App& app) {
     io::BagTopics topics;
     std::uint64_t seed = 1;
     double duration = 0;
-    bool quiet = false, strict = false;
+    bool quiet = false, strict = false, no_report = false;
     int threads = 2;
   };
   auto a = std::make_shared<Args>();
@@ -59,6 +60,9 @@ Runner add_run_command(CLI::App& app) {
   cmd->add_flag("--strict", a->strict,
                 "stop at the first unreadable, repeated or out-of-order scan instead of skipping "
                 "it with a warning");
+  cmd->add_flag("--no-report", a->no_report,
+                "skip report.md and its figures (trajectory.png with the scan statuses, "
+                "side_view.png, attitude.png; drawn by matplotlib)");
   return [a]() {
     if (a->session.empty() == a->sim.empty()) {
       std::fprintf(stderr, "tiro run: give either a session folder or --sim SCENARIO\n");
@@ -92,6 +96,9 @@ Runner add_run_command(CLI::App& app) {
     std::printf(
         "  wrote %s/{trajectory.tum,trajectory.kitti,diagnostics.csv,config.yaml,summary.json}\n",
         a->out.c_str());
+    // The figures are a convenience: without matplotlib the run still succeeds.
+    if (!a->no_report && run_figure_script({"run", a->out}))
+      std::printf("  report: %s/report.md\n", a->out.c_str());
     if (!s.error.empty()) {
       std::fprintf(stderr, "tiro: error: %s\n", s.error.c_str());
       return 2;
