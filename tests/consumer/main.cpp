@@ -19,7 +19,8 @@ int main() {
   tiro::Trajectory est;
   for (std::size_t i = 0; i < sim.num_scans(); ++i) {
     const auto scan = sim.scan(i);
-    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back()) odom.add_imu(imu[next++]);
+    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
+      odom.add_imu(imu[next++]);
     est.push_back(odom.add_scan(scan).pose);
   }
   tiro::eval::EvalOptions opt;
