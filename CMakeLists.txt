@@ -158,7 +158,8 @@ endif()
 
 if(TIRO_FUZZ)
   # One harness per parser, seeded by scripts/fuzz.sh from the fixtures and from `tiro sim`.
-  foreach(harness polar_png cdr imu_csv trajectory transforms_json config_yaml rosbag ros2_messages)
+  foreach(harness polar_png cdr imu_csv trajectory transforms_json config_yaml rosbag ros2_messages
+                  dataset_text)
     add_executable(fuzz_${harness} tests/fuzz/fuzz_${harness}.cpp)
     target_link_libraries(fuzz_${harness} PRIVATE tiro_io)
     target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)

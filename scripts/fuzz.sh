@@ -6,7 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
-harnesses=(polar_png cdr imu_csv trajectory transforms_json config_yaml rosbag ros2_messages)
+harnesses=(polar_png cdr imu_csv trajectory transforms_json config_yaml rosbag ros2_messages
+  dataset_text)
 
 TIRO_EXTRA_PACKAGES="clang" bash scripts/setup.sh
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \

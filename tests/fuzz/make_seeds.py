@@ -131,6 +131,17 @@ def main():
     write(out, "polar_png", "small.png", png_gray8(rows))
     write(out, "cdr", "small.cdr", cdr_bscan(rows))
     write(out, "ros2_messages", "imu.cdr", b"\x00" + cdr_imu())
+    write(out, "dataset_text", "matrix.txt",
+          b"\x00" + b"0.6 0.8 0 0.1\n0.8 -0.6 0 0.2\n0 0 -1 0.3\n0 0 0 1\n")
+    write(out, "dataset_text", "radar_poses.csv", b"\x01" + (
+        b"GPSTime,easting,northing,altitude,vel_east,vel_north,vel_up,roll,pitch,heading,"
+        b"angvel_z,angvel_y,angvel_x\n"
+        b"1632182400000000,1,2,3,0,0,0,0.01,0.02,1.5,0,0,0\n"
+        b"1632182400250000,1.5,2,3,0,0,0,0.01,0.02,1.5,0,0,0\n"))
+    write(out, "dataset_text", "radar_odometry.csv", b"\x02" + (
+        b"source_timestamp,destination_timestamp,x,y,z,roll,pitch,yaw,source_radar_timestamp,"
+        b"destination_radar_timestamp\n"
+        b"1547131046606586,1547131046353776,-0.5,0.01,0,0,0,0.002,1547131046606586,1547131046353776\n"))
     write(out, "ros2_messages", "tf.cdr", b"\x01" + cdr_tf())
     imu = ["t,ax,ay,az,lx,ly,lz"]
     for i in range(6):

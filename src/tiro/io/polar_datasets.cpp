@@ -82,15 +82,12 @@ PolarScan BoreasSource::scan(std::size_t i) const {
   return s;
 }
 
-std::optional<Trajectory> BoreasSource::ground_truth() const {
-  const std::string path = (fs::path(root_) / "applanix" / "radar_poses.csv").string();
-  if (!fs::exists(path)) return std::nullopt;
+Trajectory read_boreas_radar_poses(const std::string& path, const Eigen::Isometry3d& T_radar_base) {
   TableFormat f;
   f.columns = 13;
   f.header = true;
   const auto rows = read_numeric_table(path, f);
   require_increasing_time(path, rows);
-  const Eigen::Isometry3d T_radar_base = calib_.lookup("navtech", "base_link");
   Trajectory gt;
   for (const auto& r : rows) {
     const auto& v = r.values;
@@ -104,6 +101,12 @@ std::optional<Trajectory> BoreasSource::ground_truth() const {
   }
   if (gt.empty()) throw InputError(path, "no poses");
   return gt;
+}
+
+std::optional<Trajectory> BoreasSource::ground_truth() const {
+  const std::string path = (fs::path(root_) / "applanix" / "radar_poses.csv").string();
+  if (!fs::exists(path)) return std::nullopt;
+  return read_boreas_radar_poses(path, calib_.lookup("navtech", "base_link"));
 }
 
 OxfordSource::OxfordSource(const std::string& dir) : root_(dir) {
@@ -143,14 +146,12 @@ FrameTree OxfordSource::calibration() const {
   return FrameTree({{"base_link", "navtech", T_base_radar}});
 }
 
-std::optional<Trajectory> OxfordSource::ground_truth() const {
-  const std::string path = (fs::path(root_) / "gt" / "radar_odometry.csv").string();
-  if (!fs::exists(path)) return std::nullopt;
+Trajectory read_oxford_radar_odometry(const std::string& path,
+                                      const Eigen::Isometry3d& T_base_radar) {
   TableFormat f;
   f.columns = 10;
   f.header = true;
   const auto rows = read_numeric_table(path, f);
-  const Eigen::Isometry3d T_base_radar = calibration().lookup("base_link", "navtech");
   Trajectory gt;
   Eigen::Isometry3d T_first_radar = Eigen::Isometry3d::Identity();
   for (const auto& r : rows) {
@@ -166,6 +167,12 @@ std::optional<Trajectory> OxfordSource::ground_truth() const {
   }
   if (gt.empty()) throw InputError(path, "no poses");
   return gt;
+}
+
+std::optional<Trajectory> OxfordSource::ground_truth() const {
+  const std::string path = (fs::path(root_) / "gt" / "radar_odometry.csv").string();
+  if (!fs::exists(path)) return std::nullopt;
+  return read_oxford_radar_odometry(path, calibration().lookup("base_link", "navtech"));
 }
 
 }  // namespace tiro::io

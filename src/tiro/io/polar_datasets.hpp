@@ -69,5 +69,11 @@ class OxfordSource : public SequenceSource {
 /// Reads a 4x4 homogeneous transform written as four rows of four numbers (pyboreas calib/).
 /// Throws InputError if it is not 4x4, its last row is not 0 0 0 1, or its rotation is not one.
 Eigen::Isometry3d read_matrix4_txt(const std::string& path);
+/// applanix/radar_poses.csv as T_enu_base (T_enu_radar * T_radar_base), stamped by its first
+/// column (microseconds). Throws InputError naming the file and line.
+Trajectory read_boreas_radar_poses(const std::string& path, const Eigen::Isometry3d& T_radar_base);
+/// gt/radar_odometry.csv chained from identity at the first destination_timestamp, as base poses.
+Trajectory read_oxford_radar_odometry(const std::string& path,
+                                      const Eigen::Isometry3d& T_base_radar);
 
 }  // namespace tiro::io
