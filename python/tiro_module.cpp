@@ -82,7 +82,7 @@ PolarScan scan_from_arrays(const U8Image& image, const I64Array& azimuth_t_us,
     if (a > 0 && s.azimuth_t_us[a] <= s.azimuth_t_us[a - 1])
       throw py::value_error("azimuth_t_us must strictly increase (row " + std::to_string(a) + ")");
     // The readers' formula, so a scan passed from Python equals one read by the CLI.
-    s.azimuth_rad[a] = s.encoder[a] * (2.0 * 3.14159265358979323846 / encoder_per_rev);
+    s.azimuth_rad[a] = encoder_to_azimuth_rad(s.encoder[a], encoder_per_rev);
   }
   s.t_us = t_us ? *t_us : s.azimuth_t_us.front();
   return s;

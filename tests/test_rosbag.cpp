@@ -110,7 +110,7 @@ TEST(Rosbag, EncodedScanSurvivesTheBagBitForBit) {
   expect_same_scan(io::RosbagSource((dir / "one.mcap").string()).scan(0), scan);
 }
 
-TEST(Rosbag, SimulatedSessionAsFolderAndAsMcapGiveBitIdenticalTrajectories) {
+TEST(Rosbag, SimulatedSessionStreamedAsFolderAndAsMcapGivesBitIdenticalTrajectories) {
   const auto sim = short_sim(14);
   const auto dir = test::temp_dir("bag_identical");
   sim.write_session((dir / "folder").string());
@@ -119,6 +119,8 @@ TEST(Rosbag, SimulatedSessionAsFolderAndAsMcapGiveBitIdenticalTrajectories) {
   io::write_mcap_session(sim, (dir / "none.mcap").string(), io::McapWriter::Compression::kNone);
   const std::string folder = trajectory_of(io::FomoSource((dir / "folder").string()), dir / "r0");
   ASSERT_GT(std::count(folder.begin(), folder.end(), '\n'), 50);
+  // Streamed from the simulator (`tiro run --sim`): the same numbers as its files.
+  EXPECT_EQ(trajectory_of(sim, dir / "r_stream"), folder);
   for (const char* bag : {"zstd.mcap", "lz4.mcap", "none.mcap"}) {
     const io::RosbagSource src((dir / bag).string());
     EXPECT_EQ(src.num_scans(), sim.num_scans()) << bag;

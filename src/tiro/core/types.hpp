@@ -32,6 +32,12 @@ struct PolarScan {
   double range_of_bin_m(int bin) const { return bin * range_resolution_m + range_offset_m; }
 };
 
+/// Azimuth of an encoder count. Every reader and the simulator use this one expression, so a scan
+/// streamed from the simulator and the same scan read back from disk agree to the last bit.
+inline double encoder_to_azimuth_rad(int encoder, int encoder_per_rev) {
+  return encoder * (2.0 * 3.14159265358979323846 / encoder_per_rev);
+}
+
 /// One IMU measurement in the IMU's own frame.
 struct ImuSample {
   std::int64_t t_us = 0;

@@ -52,7 +52,7 @@ BScanMessage decode_bscan_cdr(const std::vector<std::uint8_t>& payload, const st
                                  ": timestamp not after the previous one (unsorted or duplicate)");
     if (s.encoder[a] >= layout.encoder_per_rev)
       throw InputError(name, "azimuth " + std::to_string(a) + ": encoder count out of range");
-    s.azimuth_rad[a] = s.encoder[a] * (2.0 * std::numbers::pi / layout.encoder_per_rev);
+    s.azimuth_rad[a] = encoder_to_azimuth_rad(s.encoder[a], layout.encoder_per_rev);
   }
   if (height == 0) throw InputError(name, "message has no azimuths");
   s.t_us = s.azimuth_t_us[0];

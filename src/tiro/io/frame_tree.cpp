@@ -82,6 +82,14 @@ FrameTree read_transforms_json(const std::string& path) {
   return FrameTree(std::move(edges));
 }
 
+FrameTree as_stored(const FrameTree& tree) {
+  std::vector<FrameTransform> edges = tree.edges();
+  for (auto& e : edges)
+    e.T_from_to = Eigen::Translation3d(e.T_from_to.translation()) *
+                  Eigen::Quaterniond(e.T_from_to.rotation()).normalized();
+  return FrameTree(std::move(edges));
+}
+
 void write_transforms_json(const std::string& path, const FrameTree& tree) {
   nlohmann::json j = nlohmann::json::array();
   for (const auto& e : tree.edges()) {

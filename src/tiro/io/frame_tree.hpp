@@ -31,6 +31,9 @@ class FrameTree {
 };
 
 FrameTree read_transforms_json(const std::string& path);
+/// The tree as write_transforms_json + read_transforms_json return it (rotations through a unit
+/// quaternion), so an in-memory source hands out exactly what its files would.
+FrameTree as_stored(const FrameTree& tree);
 void write_transforms_json(const std::string& path, const FrameTree& tree);
 
 }  // namespace tiro::io

@@ -70,7 +70,7 @@ PolarScan polar_scan_from_image(GrayImage img, const PolarLayout& layout, const 
                                  std::to_string(scan.azimuth_t_us[a - 1]) +
                                  "): unsorted or duplicate");
     scan.encoder[a] = enc;
-    scan.azimuth_rad[a] = enc * (2.0 * std::numbers::pi / layout.encoder_per_rev);
+    scan.azimuth_rad[a] = encoder_to_azimuth_rad(enc, layout.encoder_per_rev);
     scan.row_flag[a] = r[10];
   }
   // Intensities are the image without the 11 header bytes of each row: compact in place

@@ -101,8 +101,10 @@ PolarScan RadarRenderer::render(const GroundTruth& gt, const Eigen::Isometry3d& 
     scan.azimuth_t_us[a] = tu;
     const int enc = (enc_offset + a * enc_step) % cfg_.encoder_per_rev;
     scan.encoder[a] = std::uint16_t(enc);
+    // The rendering keeps its own expression (changing it would move every simulated number by
+    // rounding); the scan carries the readers' one.
     const double az = enc * 2 * kPi / cfg_.encoder_per_rev;
-    scan.azimuth_rad[a] = az;
+    scan.azimuth_rad[a] = encoder_to_azimuth_rad(enc, cfg_.encoder_per_rev);
     const Eigen::Isometry3d T_w_r = gt.at(t) * T_base_radar;
     Eigen::Vector3d v_w = Eigen::Vector3d::Zero();
     if (cfg_.doppler_shift)

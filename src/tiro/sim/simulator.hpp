@@ -33,7 +33,9 @@ class Simulator : public io::SequenceSource {
   std::size_t num_scans() const override { return num_scans_; }
   PolarScan scan(std::size_t i) const override;
   std::vector<ImuSample> imu() const override { return imu_; }
-  io::FrameTree calibration() const override { return calib_; }
+  /// As calib/transforms.json gives it back (the rendering uses the exact tree), so a streamed
+  /// run and a run on the written folder are bit-identical.
+  io::FrameTree calibration() const override { return io::as_stored(calib_); }
   std::optional<Trajectory> ground_truth() const override;  ///< 6-DoF at 50 Hz
 
   const SimulatorConfig& config() const { return cfg_; }
