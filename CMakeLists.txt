@@ -144,10 +144,13 @@ if(TIRO_BUILD_TESTS)
                                     ${CMAKE_BINARY_DIR}/bench_quick)
   set_tests_properties(bench_quick PROPERTIES TIMEOUT 2400)
   # Installs into a scratch prefix, then configures, builds and runs tests/consumer against it.
-  add_test(NAME install_consumer
-           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/consumer/check_install.sh ${CMAKE_BINARY_DIR}
-                   ${CMAKE_BINARY_DIR}/install_check)
-  set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+  # Not in the sanitizer build: its instrumented libraries need an instrumented consumer.
+  if(NOT TIRO_SANITIZE AND NOT TIRO_FUZZ)
+    add_test(NAME install_consumer
+             COMMAND bash ${CMAKE_SOURCE_DIR}/tests/consumer/check_install.sh ${CMAKE_BINARY_DIR}
+                     ${CMAKE_BINARY_DIR}/install_check)
+    set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+  endif()
   if(TIRO_BUILD_PYTHON)
     add_test(NAME python_pytest
              COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
