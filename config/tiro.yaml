@@ -30,6 +30,7 @@ tilt_filter:
   enabled: true
   gamma_m: 3.5                     # Table I, Cauchy scale
   tau_tilt: 0.8                    # Table I, hard weight threshold (|dd| <= 1.75 m)
+  cauchy_weights: true             # false = hard threshold only, kept points weigh 1
 submaps:
   r_submap_m: 20                   # Table I
   theta_tilt_deg: 3                # Table I

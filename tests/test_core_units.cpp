@@ -240,6 +240,12 @@ TEST(TiltFilter, DisplacementOfAKnownPointUnderAKnownTilt) {
   ASSERT_EQ(out.points.size(), 2u);  // 40 m ahead rises 2.09 m > 1.75 m: dropped
   EXPECT_NEAR(out.weights[0], cauchy_weight(20 * std::sin(deg2rad(3)), 3.5), 1e-12);
   EXPECT_EQ(out.points[1].p.y(), 90);
+  // Hard threshold only: the same points survive, each with weight 1.
+  cfg.cauchy_weights = false;
+  const auto hard = apply_tilt_filter(pts, R, cfg);
+  ASSERT_EQ(hard.points.size(), 2u);
+  EXPECT_EQ(hard.weights[0], 1.0);
+  EXPECT_EQ(hard.weights[1], 1.0);
 }
 
 TEST(Icp2D, RecoversAKnownTransformDespiteOutliers) {

@@ -21,7 +21,7 @@ WeightedPoints apply_tilt_filter(const std::vector<RadarPoint>& points,
         cfg.enabled ? cauchy_weight(vertical_displacement_m(p.p, R_submap_scan), cfg.gamma_m) : 1.0;
     if (cfg.enabled && w < cfg.tau_tilt) continue;
     out.points.push_back(p);
-    out.weights.push_back(w);
+    out.weights.push_back(cfg.cauchy_weights ? w : 1.0);
   }
   return out;
 }

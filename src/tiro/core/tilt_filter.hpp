@@ -15,6 +15,11 @@ struct TiltFilterConfig {
   double gamma_m = 3.5;
   /// Hard weight threshold. Default 0.8 (Table I) in (0, 1]; with gamma 3.5 keeps |dd| <= 1.75 m.
   double tau_tilt = 0.8;
+  /// true (the paper): kept points carry their Cauchy weight into the registration. false: the
+  /// hard threshold only, kept points weigh 1. The weight falls with |dd|, which grows with
+  /// range under a tilt difference, so it shifts the registration's trust toward near points
+  /// (see docs/benchmark.md, "The earlier tuning checked on both worlds").
+  bool cauchy_weights = true;
 };
 
 /// Delta d: height of the point above the submap's scan plane after rotating it by the

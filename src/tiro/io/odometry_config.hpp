@@ -53,6 +53,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("enabled", c.tilt_filter.enabled);
     s.field("gamma_m", c.tilt_filter.gamma_m);
     s.field("tau_tilt", c.tilt_filter.tau_tilt);
+    s.field("cauchy_weights", c.tilt_filter.cauchy_weights);
   });
   v.section("submaps", [&](auto& s) {
     s.field("r_submap_m", c.submaps.r_submap_m);
