@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "test_helpers.hpp"
+#include "tiro/core/geometry.hpp"
 #include "tiro/io/error.hpp"
 #include "tiro/io/open_sequence.hpp"
 #include "tiro/io/polar_datasets.hpp"
@@ -46,16 +47,10 @@ PolarScan resample(const PolarScan& s, const io::PolarLayout& to, std::uint8_t f
   return out;
 }
 
-/// x y z roll pitch yaw of a pose, rotation = Rz(yaw) Ry(pitch) Rx(roll).
+/// x y z roll pitch yaw of a pose, rotation = Rz(yaw) Ry(pitch) Rx(roll), as both layouts store it.
 std::array<double, 6> xyzrpy(const Eigen::Isometry3d& T) {
-  const Eigen::Matrix3d R = T.rotation();
-  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  return {T.translation().x(),
-          T.translation().y(),
-          T.translation().z(),
-          std::atan2(R(2, 1), R(2, 2)),
-          pitch,
-          std::atan2(R(1, 0), R(0, 0))};
+  const Eigen::Vector3d rpy = roll_pitch_yaw(T.rotation());
+  return {T.translation().x(), T.translation().y(), T.translation().z(), rpy.x(), rpy.y(), rpy.z()};
 }
 
 void write_matrix(const fs::path& p, const Eigen::Isometry3d& T) {

@@ -33,16 +33,8 @@ FomoSessionReader::FomoSessionReader(const std::string& dir, PolarLayout layout)
 PolarScan FomoSessionReader::read_scan(std::size_t i) const {
   const auto& [name_t_us, path] = scans_.at(i);
   PolarScan scan = read_polar_png(path, layout_);
-  // The file name is the scan's stamp (FoMo: the first azimuth's time). Embedded azimuth stamps
-  // that disagree by more than half a sweep mean the file is not what its name says, such as a
-  // frozen radar driver re-writing an old scan under new names.
-  const std::int64_t sweep_us = scan.azimuth_t_us.back() - scan.azimuth_t_us.front();
-  const std::int64_t tolerance_us = std::max<std::int64_t>(1000, sweep_us / 2);
-  if (std::abs(scan.t_us - name_t_us) > tolerance_us)
-    throw InputError(path, "embedded azimuth stamp " + std::to_string(scan.t_us) +
-                               " us does not match the file name (" + std::to_string(name_t_us) +
-                               " us): off by " + std::to_string((scan.t_us - name_t_us) / 1000) +
-                               " ms");
+  // The file name is the scan's stamp (FoMo: the first azimuth's time).
+  require_stamp_matches_name(scan, name_t_us, path, 0.5);
   return scan;
 }
 

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <numbers>
 
+#include "tiro/core/geometry.hpp"
 #include "tiro/io/error.hpp"
 #include "tiro/io/stamped_files.hpp"
 #include "tiro/io/text_table.hpp"
@@ -15,26 +16,6 @@ namespace {
 
 std::string folder_name(const std::string& root) {
   return fs::path(root).lexically_normal().filename().string();
-}
-
-/// A scan whose embedded stamp disagrees with its file name by more than `tolerance_sweeps` of
-/// its own sweep is not what its name says (a frozen driver re-writing an old scan).
-void check_name_stamp(const PolarScan& scan, std::int64_t name_t_us, const std::string& path,
-                      double tolerance_sweeps) {
-  const std::int64_t sweep_us = scan.azimuth_t_us.back() - scan.azimuth_t_us.front();
-  const auto tolerance_us =
-      std::max<std::int64_t>(1000, static_cast<std::int64_t>(tolerance_sweeps * sweep_us));
-  if (std::abs(scan.t_us - name_t_us) > tolerance_us)
-    throw InputError(path, "embedded azimuth stamp " + std::to_string(scan.t_us) +
-                               " us does not match the file name (" + std::to_string(name_t_us) +
-                               " us)");
-}
-
-Eigen::Matrix3d rotation_zyx(double yaw, double pitch, double roll) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
 }
 
 }  // namespace
@@ -78,7 +59,7 @@ std::string BoreasSource::name() const { return folder_name(root_); }
 PolarScan BoreasSource::scan(std::size_t i) const {
   const auto& [name_t_us, path] = scans_.at(i);
   PolarScan s = read_polar_png(path, boreas_layout(name_t_us));
-  check_name_stamp(s, name_t_us, path, 0.5);
+  require_stamp_matches_name(s, name_t_us, path, 0.5);
   return s;
 }
 
@@ -94,7 +75,7 @@ Trajectory read_boreas_radar_poses(const std::string& path, const Eigen::Isometr
     StampedPose p;
     p.t_s = v[0] * 1e-6;
     Eigen::Isometry3d T_enu_radar = Eigen::Isometry3d::Identity();
-    T_enu_radar.linear() = rotation_zyx(v[9], v[8], v[7]);
+    T_enu_radar.linear() = from_roll_pitch_yaw(v[7], v[8], v[9]);
     T_enu_radar.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
     p.T_world_body = T_enu_radar * T_radar_base;
     gt.push_back(p);
@@ -135,7 +116,7 @@ PolarScan OxfordSource::scan(std::size_t i) const {
   const auto& [name_t_us, path] = scans_.at(i);
   PolarScan s = read_polar_png(path, oxford_layout());
   // Which azimuth names an Oxford file is not documented: accept up to one sweep either way.
-  check_name_stamp(s, name_t_us, path, 1.0);
+  require_stamp_matches_name(s, name_t_us, path, 1.0);
   return s;
 }
 
@@ -160,7 +141,7 @@ Trajectory read_oxford_radar_odometry(const std::string& path,
     if (v[0] * 1e-6 <= gt.back().t_s)
       throw InputError(path, "source_timestamp does not increase", r.line);
     Eigen::Isometry3d rel = Eigen::Isometry3d::Identity();
-    rel.linear() = rotation_zyx(v[7], v[6], v[5]);
+    rel.linear() = from_roll_pitch_yaw(v[5], v[6], v[7]);
     rel.translation() = Eigen::Vector3d(v[2], v[3], v[4]);
     T_first_radar = T_first_radar * rel;
     gt.push_back({v[0] * 1e-6, T_base_radar * T_first_radar * T_base_radar.inverse()});

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
 #include <filesystem>
 
 #include "tiro/io/error.hpp"
@@ -30,6 +31,18 @@ std::vector<std::pair<std::int64_t, std::string>> list_stamped_files(const std::
       throw InputError(files[i].second,
                        "duplicate scan timestamp (also " + files[i - 1].second + ")");
   return files;
+}
+
+void require_stamp_matches_name(const PolarScan& scan, std::int64_t name_t_us,
+                                const std::string& path, double tolerance_sweeps) {
+  const std::int64_t sweep_us = scan.azimuth_t_us.back() - scan.azimuth_t_us.front();
+  const auto tolerance_us =
+      std::max<std::int64_t>(1000, static_cast<std::int64_t>(tolerance_sweeps * sweep_us));
+  if (std::abs(scan.t_us - name_t_us) > tolerance_us)
+    throw InputError(path, "embedded azimuth stamp " + std::to_string(scan.t_us) +
+                               " us does not match the file name (" + std::to_string(name_t_us) +
+                               " us): off by " + std::to_string((scan.t_us - name_t_us) / 1000) +
+                               " ms");
 }
 
 }  // namespace tiro::io
