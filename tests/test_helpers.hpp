@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "tiro/core/types.hpp"
+
 namespace tiro::test {
 
 /// Where a real-data fixture is: $TIRO_FIXTURES, then tests/data/ (what the repository ships,
@@ -66,5 +68,24 @@ struct CommandResult {
 };
 /// Runs the tiro binary with arguments, capturing stdout+stderr.
 CommandResult run_tiro(const std::string& args);
+
+}  // namespace tiro::test
+
+namespace tiro::test {
+
+/// Every field of two polar scans is equal (the readers, the bag and the simulator must agree to
+/// the last bit).
+inline void expect_same_scan(const PolarScan& a, const PolarScan& b) {
+  EXPECT_EQ(a.t_us, b.t_us);
+  EXPECT_EQ(a.num_bins, b.num_bins);
+  EXPECT_EQ(a.azimuth_t_us, b.azimuth_t_us);
+  EXPECT_EQ(a.encoder, b.encoder);
+  EXPECT_EQ(a.azimuth_rad, b.azimuth_rad);
+  EXPECT_EQ(a.row_flag, b.row_flag);
+  EXPECT_TRUE(a.intensity == b.intensity);
+  EXPECT_EQ(a.range_resolution_m, b.range_resolution_m);
+  EXPECT_EQ(a.range_offset_m, b.range_offset_m);
+  EXPECT_EQ(a.encoder_per_rev, b.encoder_per_rev);
+}
 
 }  // namespace tiro::test

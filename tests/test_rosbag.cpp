@@ -66,15 +66,6 @@ void write_single_scan_bag(const fs::path& path, const std::vector<std::uint8_t>
   w.close();
 }
 
-void expect_same_scan(const PolarScan& a, const PolarScan& b) {
-  EXPECT_EQ(a.t_us, b.t_us);
-  EXPECT_EQ(a.num_bins, b.num_bins);
-  EXPECT_EQ(a.azimuth_t_us, b.azimuth_t_us);
-  EXPECT_EQ(a.encoder, b.encoder);
-  EXPECT_EQ(a.azimuth_rad, b.azimuth_rad);
-  EXPECT_TRUE(a.intensity == b.intensity);
-}
-
 template <typename F>
 std::string error_of(F&& f) {
   try {
@@ -97,7 +88,7 @@ TEST(Rosbag, RealCdrFixtureInABagDecodesToTheFixtureScan) {
   EXPECT_FALSE(bag.has_imu());
   const auto direct = io::decode_bscan_cdr(payload, "fixture");
   EXPECT_EQ(direct.scan.num_azimuths(), 400u);
-  expect_same_scan(bag.scan(0), direct.scan);
+  test::expect_same_scan(bag.scan(0), direct.scan);
 }
 
 TEST(Rosbag, EncodedScanSurvivesTheBagBitForBit) {
@@ -107,7 +98,7 @@ TEST(Rosbag, EncodedScanSurvivesTheBagBitForBit) {
       io::polar_scan_from_image(io::polar_scan_to_image(sim.scan(3)), io::fomo_layout(), "sim");
   const auto dir = test::temp_dir("bag_encode");
   write_single_scan_bag(dir / "one.mcap", io::encode_bscan_cdr(scan, "navtech"));
-  expect_same_scan(io::RosbagSource((dir / "one.mcap").string()).scan(0), scan);
+  test::expect_same_scan(io::RosbagSource((dir / "one.mcap").string()).scan(0), scan);
 }
 
 TEST(Rosbag, SimulatedSessionStreamedAsFolderAndAsMcapGivesBitIdenticalTrajectories) {
@@ -148,7 +139,7 @@ TEST(Rosbag, SummaryAndLinearScanFindTheSameMessages) {
       without((dir / "nosummary.mcap").string());
   ASSERT_EQ(with.num_scans(), without.num_scans());
   EXPECT_EQ(with.imu().size(), without.imu().size());
-  expect_same_scan(with.scan(with.num_scans() - 1), without.scan(without.num_scans() - 1));
+  test::expect_same_scan(with.scan(with.num_scans() - 1), without.scan(without.num_scans() - 1));
   EXPECT_TRUE(with.calibration()
                   .lookup("base_link", "navtech")
                   .isApprox(sim.calibration().lookup("base_link", "navtech")));
@@ -200,7 +191,7 @@ TEST(Rosbag, Db3AndRosbagFolderReadLikeTheMcap) {
     ASSERT_EQ(src->num_scans(), from_mcap.num_scans());
     ASSERT_EQ(src->imu().size(), from_mcap.imu().size());
     EXPECT_EQ(src->imu().back().gyro_rad_s, from_mcap.imu().back().gyro_rad_s);
-    expect_same_scan(src->scan(5), from_mcap.scan(5));
+    test::expect_same_scan(src->scan(5), from_mcap.scan(5));
   }
   EXPECT_EQ(from_folder.name(), "bag");
 

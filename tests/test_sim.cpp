@@ -357,17 +357,8 @@ TEST(Simulator, StreamedScansEqualTheScansReadBackFromItsFiles) {
   const sim::Simulator s(cfg);
   for (std::size_t i : {std::size_t(0), s.num_scans() - 1}) {
     const PolarScan streamed = s.scan(i);
-    const PolarScan read = io::polar_scan_from_image(io::polar_scan_to_image(streamed),
-                                                     io::fomo_layout(), "sim");
-    EXPECT_EQ(streamed.t_us, read.t_us);
-    EXPECT_EQ(streamed.azimuth_t_us, read.azimuth_t_us);
-    EXPECT_EQ(streamed.encoder, read.encoder);
-    EXPECT_EQ(streamed.azimuth_rad, read.azimuth_rad);
-    EXPECT_EQ(streamed.row_flag, read.row_flag);
-    EXPECT_TRUE(streamed.intensity == read.intensity);
-    EXPECT_EQ(streamed.num_bins, read.num_bins);
-    EXPECT_EQ(streamed.range_resolution_m, read.range_resolution_m);
-    EXPECT_EQ(streamed.range_offset_m, read.range_offset_m);
-    EXPECT_EQ(streamed.encoder_per_rev, read.encoder_per_rev);
+    const PolarScan read =
+        io::polar_scan_from_image(io::polar_scan_to_image(streamed), io::fomo_layout(), "sim");
+    test::expect_same_scan(streamed, read);
   }
 }
