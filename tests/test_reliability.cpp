@@ -83,11 +83,19 @@ class FaultySource : public io::SequenceSource {
   const sim::Simulator& sim_;
 };
 
-// The reliability runs: 90 s of the winter quarry (static start, the 26 deg descent and more).
+// The reliability runs: the winter quarry's static start, the 26 deg descent and more, cut
+// where the vehicle has driven 125 m so that the 2-D KITTI score has 100 m segments whatever
+// speed the simulated driver chooses.
 const sim::Simulator& quarry() {
   static const sim::Simulator s([] {
     auto c = sim::make_simulator_config("quarry", "winter", 3);
-    c.max_duration_s = 90;
+    const auto path = sim::make_path(c.scenario);
+    const auto truth = sim::simulate_vehicle(c.scenario, path, sim::make_world(c.scenario, path));
+    double driven_m = 0;
+    for (std::size_t k = 1; k < truth.t_s.size() && driven_m < 125; ++k) {
+      driven_m += (truth.position[k] - truth.position[k - 1]).head<2>().norm();
+      c.max_duration_s = truth.t_s[k];
+    }
     return c;
   }());
   return s;

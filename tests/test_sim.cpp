@@ -11,6 +11,7 @@
 #include "tiro/core/geometry.hpp"
 #include "tiro/io/fomo_session.hpp"
 #include "tiro/io/polar_png.hpp"
+#include "tiro/io/trajectory_io.hpp"
 #include "tiro/sim/sim_config.hpp"
 
 using namespace tiro;
@@ -226,6 +227,9 @@ TiltStats tilt_stats(const Simulator& s) {
   return t;
 }
 
+// The paper's real runs: |pitch| up to 30 deg and |roll| up to 8 deg, up to 13 deg of pitch and
+// 4 deg of roll between consecutive scans. The simulated quarry must reach that, and not go far
+// beyond it (it once rolled to 18 deg and pitched 22 deg between scans across the ditch).
 TEST(SimTilt, QuarryAndOrangeReachThePapersDynamicsRedStaysFlat) {
   for (const char* name : {"quarry", "orange"})
     for (std::uint64_t seed : {1, 2}) {
@@ -235,9 +239,13 @@ TEST(SimTilt, QuarryAndOrangeReachThePapersDynamicsRedStaysFlat) {
                   name, (unsigned long long)seed, t.max_pitch, t.max_roll, t.max_dpitch,
                   t.max_droll);
       EXPECT_GE(t.max_pitch, 25.0) << name;
+      EXPECT_LE(t.max_pitch, 31.0) << name;
       EXPECT_GE(t.max_roll, 7.0) << name;
-      EXPECT_GE(t.max_dpitch, 10.0) << name;
-      EXPECT_GE(t.max_droll, 3.0) << name;
+      EXPECT_LE(t.max_roll, 11.0) << name;
+      EXPECT_GE(t.max_dpitch, 8.0) << name;
+      EXPECT_LE(t.max_dpitch, 14.0) << name;
+      EXPECT_GE(t.max_droll, 2.5) << name;
+      EXPECT_LE(t.max_droll, 5.0) << name;
     }
   Simulator red(make_simulator_config("red", "summer", 1));
   const auto t = tilt_stats(red);
@@ -361,4 +369,96 @@ TEST(Simulator, StreamedScansEqualTheScansReadBackFromItsFiles) {
         io::polar_scan_from_image(io::polar_scan_to_image(streamed), io::fomo_layout(), "sim");
     test::expect_same_scan(streamed, read);
   }
+}
+
+namespace {
+
+// Speed statistics over arclength, as for a real ground truth: the speed over each 0.5 m of
+// path (from the time spent on it), a 2.5 m moving average, samples above 0.3 m/s.
+struct SpeedStats {
+  double log_std = 0, corr_length_m = 0;
+};
+SpeedStats speed_stats(const std::vector<double>& t_s, const std::vector<Eigen::Vector3d>& p) {
+  std::vector<double> s{0}, t{t_s.front()};
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const double d = (p[i] - p[i - 1]).head<2>().norm();
+    if (d < 1e-9) continue;
+    s.push_back(s.back() + d);
+    t.push_back(t_s[i]);
+  }
+  const double step = 0.5;
+  std::vector<double> v;
+  std::size_t k = 0;
+  double t_prev = t.front();
+  for (double g = step; g < s.back(); g += step) {
+    while (k + 2 < s.size() && s[k + 1] < g) ++k;
+    const double f = (g - s[k]) / (s[k + 1] - s[k]);
+    const double tg = t[k] + f * (t[k + 1] - t[k]);
+    v.push_back(step / std::max(1e-3, tg - t_prev));
+    t_prev = tg;
+  }
+  std::vector<double> lv;
+  for (std::size_t i = 2; i + 2 < v.size(); ++i) {
+    const double m = (v[i - 2] + v[i - 1] + v[i] + v[i + 1] + v[i + 2]) / 5;
+    if (m > 0.3 && m < 6) lv.push_back(std::log(m));
+  }
+  double mean = 0, var = 0;
+  for (double x : lv) mean += x / double(lv.size());
+  for (double x : lv) var += (x - mean) * (x - mean) / double(lv.size());
+  SpeedStats r;
+  r.log_std = std::sqrt(var);
+  for (std::size_t lag = 1; lag < lv.size() / 2; ++lag) {
+    double c = 0;
+    for (std::size_t i = 0; i + lag < lv.size(); ++i) c += (lv[i] - mean) * (lv[i + lag] - mean);
+    if (c / double(lv.size() - lag) < var / std::exp(1.0)) {
+      r.corr_length_m = double(lag) * step;
+      break;
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+// The driver's speed wanders like a real driver's: FoMo's real red ground truth gives a
+// log-speed std of 0.33 and a 1/e length of 14 m (two yellow runs: 0.43-0.44, 21-40 m). A fixed
+// cruise speed gave 0.19 on the quarry, from starts, stops and turns alone.
+TEST(SimVehicle, DriverSpeedVariesLikeTheRealFomoGroundTruth) {
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  std::vector<double> sim_std, sim_len, fixed_std;
+  for (const char* name : {"red", "quarry"})
+    for (std::uint64_t seed : {1, 2, 3}) {
+      auto cfg = make_simulator_config(name, "summer", seed);
+      const Simulator s(cfg);
+      const auto st = speed_stats(s.truth().t_s, s.truth().position);
+      sim_std.push_back(st.log_std);
+      sim_len.push_back(st.corr_length_m);
+      cfg.scenario.speed_variation_sigma = 0;
+      const Simulator fixed(cfg);
+      fixed_std.push_back(speed_stats(fixed.truth().t_s, fixed.truth().position).log_std);
+      std::printf("%s %llu: log-speed std %.2f (fixed cruise %.2f), 1/e length %.1f m\n", name,
+                  (unsigned long long)seed, st.log_std, fixed_std.back(), st.corr_length_m);
+    }
+  EXPECT_GT(median(sim_std), 0.22);
+  EXPECT_LT(median(sim_std), 0.5);
+  EXPECT_GT(median(sim_len), 8.0);
+  EXPECT_LT(median(sim_len), 45.0);
+  EXPECT_LT(median(fixed_std), median(sim_std) - 0.05);
+
+  const auto real_gt = test::find_fixture("fomo/red_2025-10-14-11-41/gt.txt");
+  if (real_gt.empty()) return;  // the band above holds the fixture's numbers
+  const auto real = io::read_trajectory(real_gt, io::TrajectoryFormat::kTum);
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> p;
+  for (const auto& pose : real) {
+    t.push_back(pose.t_s);
+    p.push_back(pose.T_world_body.translation());
+  }
+  const auto st = speed_stats(t, p);
+  std::printf("real red: log-speed std %.2f, 1/e length %.1f m\n", st.log_std, st.corr_length_m);
+  EXPECT_NEAR(st.log_std, 0.33, 0.02);  // the statistic itself, on the real run
+  EXPECT_NEAR(median(sim_std), st.log_std, 0.5 * st.log_std);
 }

@@ -148,7 +148,7 @@ QuarryShape quarry_shape(const QuarryConfig& q, double u) {
   const double uc = u1 + 0.5 * q.floor_length_m;
   const double half = 0.5 * q.ditch_width_m;
   const double a = std::abs(u - uc);
-  if (a < half) r.dz -= q.ditch_depth_m * (1.0 - smoothstep(half - 0.5, half, a));
+  if (a < half) r.dz -= q.ditch_depth_m * (1.0 - smoothstep(half - q.ditch_bank_m, half, a));
   // Cross slope builds up along the uphill.
   r.cross_slope =
       deg(q.cross_slope_deg) * smoothstep(u2, u2 + 10, u) * (1 - smoothstep(u3 - 5, u3, u));

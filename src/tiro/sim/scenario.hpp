@@ -15,6 +15,9 @@ enum class Season { kSummer, kFall, kWinter, kSpring };
 Season parse_season(const std::string& s);
 std::string to_string(Season s);
 
+/// The quarry's shape. The tilt it produces is held to what the paper measured on the real
+/// FoMo runs (|pitch| up to 30 deg, |roll| up to 8 deg, up to 13 deg of pitch and 4 deg of roll
+/// between consecutive scans); SimTilt.* checks the simulated maxima against those numbers.
 struct QuarryConfig {
   bool enabled = false;
   double start_s_m = 0;    ///< arclength where the quarry section starts on the path
@@ -22,13 +25,18 @@ struct QuarryConfig {
   double downhill_slope_deg = 26;
   double downhill_length_m = 17;
   double floor_length_m = 30;
-  double ditch_depth_m = 0.32;  ///< creek ditch with near-vertical banks
+  double ditch_depth_m = 0.32;  ///< creek ditch across the floor
   double ditch_width_m = 1.6;
+  /// Horizontal run of each bank (smoothstep). It sets the pitch change across the ditch:
+  /// 0.5 m gave 16-22 deg between scans, beyond the paper's 13; 1.2 m gives 9-12.
+  double ditch_bank_m = 1.2;
   double uphill_slope_deg = 5;
   double uphill_length_m = 95;
-  double cross_slope_deg = 9;     ///< lateral slope on the uphill (roll and lateral slip)
-  double bump_amplitude_m = 0.2;  ///< rough floor and uphill: fast roll changes
-  double wall_offset_m = 13;      ///< quarry walls rise beyond this lateral distance
+  /// Lateral slope on the uphill (roll and lateral slip). 9 deg with 0.2 m bumps rolled the
+  /// vehicle to 15-18 deg, twice the paper's 8; 3.5 deg with 0.15 m bumps gives 8.4-10.4.
+  double cross_slope_deg = 3.5;
+  double bump_amplitude_m = 0.15;  ///< rough floor and uphill: fast roll changes
+  double wall_offset_m = 13;       ///< quarry walls rise beyond this lateral distance
   double rocks_per_100m = 60;
 };
 
@@ -44,6 +52,13 @@ struct ScenarioConfig {
   double static_start_s = 10;
   double max_speed_m_s = 1.6;
   double quarry_speed_m_s = 1.3;
+  /// Driver: the cruise speed wanders along the path as exp(sigma * n(s)), n a smooth unit-std
+  /// process whose autocorrelation falls to 1/e over speed_variation_length_m. The three real
+  /// FoMo ground truths in the fixtures give a log-speed std of 0.33-0.44 while moving (turns
+  /// and stops included) and 1/e lengths of 14-40 m; a fixed target gave 0.19. 0 disables it.
+  /// Range 0-0.5.
+  double speed_variation_sigma = 0.3;
+  double speed_variation_length_m = 25;
   double max_accel_m_s2 = 0.4;
   double max_lateral_accel_m_s2 = 0.5;
   double track_m = 1.08;

@@ -18,6 +18,8 @@ void visit_simulator_config(SimulatorConfig& c, V& v) {
     y.field("static_start_s", s.static_start_s);
     y.field("max_speed_m_s", s.max_speed_m_s);
     y.field("quarry_speed_m_s", s.quarry_speed_m_s);
+    y.field("speed_variation_sigma", s.speed_variation_sigma);
+    y.field("speed_variation_length_m", s.speed_variation_length_m);
     y.field("max_accel_m_s2", s.max_accel_m_s2);
     y.field("max_lateral_accel_m_s2", s.max_lateral_accel_m_s2);
     y.field("track_m", s.track_m);
@@ -48,6 +50,7 @@ void visit_simulator_config(SimulatorConfig& c, V& v) {
       q.field("floor_length_m", s.quarry.floor_length_m);
       q.field("ditch_depth_m", s.quarry.ditch_depth_m);
       q.field("ditch_width_m", s.quarry.ditch_width_m);
+      q.field("ditch_bank_m", s.quarry.ditch_bank_m);
       q.field("uphill_slope_deg", s.quarry.uphill_slope_deg);
       q.field("uphill_length_m", s.quarry.uphill_length_m);
       q.field("cross_slope_deg", s.quarry.cross_slope_deg);

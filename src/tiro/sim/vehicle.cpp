@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "tiro/core/geometry.hpp"
 
@@ -38,6 +39,22 @@ std::vector<double> gaussian_smooth(const std::vector<double>& x, double sigma_s
   return y;
 }
 
+// Smooth zero-mean, unit-std process over n path samples: white noise filtered by a Gaussian of
+// sigma samples, whose autocorrelation exp(-d^2 / (4 sigma^2)) falls to 1/e at 2 sigma.
+std::vector<double> smooth_unit_noise(std::size_t n, double sigma_samples, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> white(n);
+  for (auto& w : white) w = g(rng);
+  std::vector<double> y = gaussian_smooth(white, sigma_samples);
+  double mean = 0, var = 0;
+  for (double v : y) mean += v / double(n);
+  for (double v : y) var += (v - mean) * (v - mean) / double(n);
+  const double inv_std = var > 0 ? 1.0 / std::sqrt(var) : 0.0;
+  for (auto& v : y) v = (v - mean) * inv_std;
+  return y;
+}
+
 }  // namespace
 
 GroundTruth simulate_vehicle(const ScenarioConfig& c, const Path& path, const World& world,
@@ -46,16 +63,24 @@ GroundTruth simulate_vehicle(const ScenarioConfig& c, const Path& path, const Wo
   const std::size_t n = path.s.size();
   // Speed limit along the path: top speed, lateral acceleration in turns, slow in the quarry.
   std::vector<double> vlim(n);
+  // The driver's cruise factor scales the chosen speeds (open road and quarry); the lateral
+  // acceleration limit in turns stays a hard limit.
+  std::vector<double> cruise(n, 1.0);
+  if (c.speed_variation_sigma > 0 && n > 1) {
+    const auto noise = smooth_unit_noise(n, 0.5 * c.speed_variation_length_m / ds,
+                                         c.seed * 0x9E3779B97F4A7C15ULL + 3);
+    for (std::size_t i = 0; i < n; ++i) cruise[i] = std::exp(c.speed_variation_sigma * noise[i]);
+  }
   for (std::size_t i = 0; i < n; ++i) {
-    double v = c.max_speed_m_s;
-    const double k = std::abs(path.curvature[i]);
-    if (k > 1e-6) v = std::min(v, std::sqrt(c.max_lateral_accel_m_s2 / k));
+    double v = c.max_speed_m_s * cruise[i];
     if (c.quarry.enabled) {
       const double u = path.s[i] - c.quarry.start_s_m;
       const double qlen = 2 * c.quarry.approach_m + c.quarry.downhill_length_m +
                           c.quarry.floor_length_m + c.quarry.uphill_length_m;
-      if (u > -10 && u < qlen) v = std::min(v, c.quarry_speed_m_s);
+      if (u > -10 && u < qlen) v = std::min(v, c.quarry_speed_m_s * cruise[i]);
     }
+    const double k = std::abs(path.curvature[i]);
+    if (k > 1e-6) v = std::min(v, std::sqrt(c.max_lateral_accel_m_s2 / k));
     vlim[i] = v;
   }
   // Braking feasibility (backward pass) and stop at the end.
