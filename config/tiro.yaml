@@ -9,6 +9,9 @@ imu:
   compensate_acceleration: true    # vehicle acceleration (from gyro + registered velocity) out of the gravity reference
   accel_lowpass_s: 0.1             # s, accelerometer low-pass against chassis vibration
   accel_window_s: 1                # s, window of registered positions for the along-track acceleration
+  velocity_gain: 1                 # 1 = the paper's prior; < 1 = accelerometer-carried velocity filter (experimental, see ImuConfig)
+  velocity_huber_m_s: 0.3          # m/s, cap on a registration's pull in the velocity filter
+  velocity_max_accel_m_s2: 2       # m/s^2, larger accelerometer readings are not believed (attitude off)
   max_static_gyro_std_rad_s: 0.02  # warn when the "static" window moved
   max_static_accel_std_m_s2: 0.15  # rest test on the accelerometer (moving-start detection)
   moving_start_check_s: 1          # moving start: abandon the static window after this long

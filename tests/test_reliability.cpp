@@ -176,6 +176,31 @@ TEST(Reliability, UnreadableScanIsSkippedAndTheRunGoesOnUnlessStrict) {
   EXPECT_EQ(strict.scans, 200);
 }
 
+// A radar that sees only what moves with the vehicle: scans 100..105 (1.5 s of driving) carry
+// scan 99's image under their own stamps, so each registers as "no motion". This is the stall of
+// the independent quarry's crest, made total. With the paper's constant-velocity prior the
+// velocity decays to zero there, and the first real scan after it starts from rest; the
+// accelerometer-carried velocity (imu.velocity_gain) keeps the speed through it.
+TEST(Reliability, RadarThatSeesNoMotionKeepsTheAccelerometersSpeed) {
+  class StaleImage : public FaultySource {
+   public:
+    using FaultySource::FaultySource;
+    PolarScan scan(std::size_t i) const override {
+      PolarScan s = FaultySource::scan(i);
+      if (i >= 100 && i < 106) s.intensity = FaultySource::scan(99).intensity;
+      return s;
+    }
+  };
+  const StaleImage src(quarry());
+  const auto paper = run(src, "stale_paper", false, "imu:\n  velocity_gain: 1\n");
+  const auto filtered = run(src, "stale_filtered", false, "imu:\n  velocity_gain: 0.3\n");
+  ASSERT_TRUE(paper.eval2d && filtered.eval2d);
+  std::printf("2-D APE: paper's prior %.2f m, velocity filter %.2f m\n", paper.eval2d->ape_rmse_m,
+              filtered.eval2d->ape_rmse_m);
+  // Measured 4.07 m against 2.76 m; without the filter the two runs are the same run.
+  EXPECT_LT(filtered.eval2d->ape_rmse_m, 0.8 * paper.eval2d->ape_rmse_m);
+}
+
 TEST(Reliability, FrozenRadarRepeatsAreSkippedAndStampsOnlyIncrease) {
   FaultySource src(quarry());
   // The driver froze: scans 100..119 are scan 99 again (its own embedded stamps).

@@ -93,7 +93,7 @@ void Odometry::initialise_moving(const StaticWindowEstimate& est, const char* cu
 void Odometry::look_for_rest(const ImuSample& s) {
   // Consecutive blocks of rest_window_s: the first block at rest sets the bias. A smooth drive
   // can look quiet to the IMU, so rest also needs the registered velocity to be ~0 throughout.
-  if (!have_pose_ || velocity_world_.norm() > kRestSpeed_m_s) {
+  if (!have_pose_ || registered_velocity_world_.norm() > kRestSpeed_m_s) {
     rest_block_.clear();
     return;
   }
@@ -125,6 +125,7 @@ void Odometry::initialise_imu() {
   const Eigen::Vector3d a0 =
       cfg_.imu.static_window_s > 0 ? est.mean_accel_m_s2 : startup_.front().accel_m_s2;
   madgwick_.set_orientation(tilt_from_accel(a0));
+  if (cfg_.imu.static_window_s > 0) gravity_m_s2_ = est.mean_accel_m_s2.norm();
   start_imu_from_startup();
 }
 
@@ -183,6 +184,14 @@ void Odometry::integrate(const ImuSample& s) {
       madgwick_.update(w, gravity_source(w, accel_lp_), dt);
     }
     attitude_.push(s.t_us, madgwick_.orientation());
+    if (velocity_filter() && have_pose_) {
+      // Nothing is integrated over a gap; the scans that overlap it take the registered
+      // velocity instead (update_submaps).
+      const Eigen::Matrix3d R_w_imu =
+          rot_z(yaw_correction_) * madgwick_.orientation().toRotationMatrix();
+      if (!gap) imu_dv_sum_ += (R_w_imu * s.accel_m_s2 - Eigen::Vector3d(0, 0, gravity_m_s2_)) * dt;
+      imu_dv_.push_back({s.t_us, imu_dv_sum_});
+    }
   } else {
     // RT&R-style single-axis assumption: the body z rate is taken as the world yaw rate.
     gyro_yaw_ += (cfg_.T_base_imu.linear() * w_step).z() * dt;
@@ -200,7 +209,7 @@ Eigen::Vector3d Odometry::gravity_source(const Eigen::Vector3d& gyro_rad_s,
   if (!cfg_.imu.compensate_acceleration || !have_pose_) return accel_m_s2;
   const Eigen::Matrix3d R_mw_imu = madgwick_.orientation().toRotationMatrix();
   const Eigen::Matrix3d R_imu_w = R_mw_imu.transpose() * rot_z(-yaw_correction_);
-  return gravity_reference(accel_m_s2, gyro_rad_s, R_imu_w * velocity_world_) -
+  return gravity_reference(accel_m_s2, gyro_rad_s, R_imu_w * registered_velocity_world_) -
          R_imu_w * accel_along_track_world_;
 }
 
@@ -292,13 +301,32 @@ StampedPose Odometry::static_window_pose(std::int64_t t0_us) const {
   return {t0_us * 1e-6, T_w_base};
 }
 
+bool Odometry::velocity_filter() const {
+  return cfg_.imu.velocity_gain < 1.0 && cfg_.imu.source == OrientationSource::kMadgwick;
+}
+
+Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
+  if (imu_dv_.empty() || t_us <= imu_dv_.front().first)
+    return imu_dv_.empty() ? imu_dv_sum_ : imu_dv_.front().second;
+  if (t_us >= imu_dv_.back().first) return imu_dv_.back().second;
+  const auto b = std::lower_bound(imu_dv_.begin(), imu_dv_.end(), t_us,
+                                  [](const auto& e, std::int64_t t) { return e.first < t; });
+  const auto a = std::prev(b);
+  const double f = double(t_us - a->first) / double(b->first - a->first);
+  return (1 - f) * a->second + f * b->second;
+}
+
 // Prior (Sec. III, last paragraphs): constant velocity for the translation, the IMU (Madgwick,
-// corrected by the registered heading) for the rotation, at the scan's earliest azimuth.
+// corrected by the registered heading) for the rotation, at the scan's earliest azimuth. With
+// the velocity filter the accelerometer's velocity change over the interval is added
+// (trapezoid: half of it acts over the whole interval).
 void Odometry::predict(ScanState& s) const {
   s.T_pred.linear() = R_world_radar(s.t0_us);
   if (have_pose_) {
-    s.T_pred.translation() =
-        T_world_radar_.translation() + velocity_world_ * (double(s.t0_us - t_prev_us_) * 1e-6);
+    const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
+    Eigen::Vector3d v = velocity_world_;
+    if (velocity_filter()) v += 0.5 * (imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_));
+    s.T_pred.translation() = T_world_radar_.translation() + v * dt;
   } else {
     // First scan: the body is at the origin.
     s.T_pred.translation() = -(s.T_pred.linear() * cfg_.T_base_radar.inverse().translation());
@@ -474,13 +502,35 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
     if (d.status == ScanStatus::kNoSubmap) {
       // The paper's conservative reset: no registration, so the pose holds and v = 0.
       velocity_world_.setZero();
+      registered_velocity_world_.setZero();
+      velocity_known_ = false;
       s.T_est.translation() = T_world_radar_.translation();
     } else if (d.status == ScanStatus::kRegistrationFailed) {
       // The prior was used because the registration was rejected; the velocity that led
       // there is suspect, so start the next scan from rest rather than compounding it.
       velocity_world_.setZero();
+      registered_velocity_world_.setZero();
+      velocity_known_ = false;
     } else if (dt > 0) {
-      velocity_world_ = (s.T_est.translation() - T_world_radar_.translation()) / dt;
+      const Eigen::Vector3d v_registered =
+          (s.T_est.translation() - T_world_radar_.translation()) / dt;
+      registered_velocity_world_ = v_registered;
+      // The filter needs a velocity to carry: the first registration, and the first after a
+      // reset to rest or an IMU gap, set it directly (as the paper's prior does every scan).
+      // An implausible acceleration means the attitude that removes gravity is off (after an
+      // IMU gap across the foot of a ramp: 3.4 m/s^2 for seconds): the radar's velocity then.
+      const Eigen::Vector3d dv = imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_);
+      const bool plausible = dv.norm() <= cfg_.imu.velocity_max_accel_m_s2 * dt;
+      if (velocity_filter() && velocity_known_ && s.imu_gap_s == 0 && plausible) {
+        const Eigen::Vector3d v_imu = velocity_world_ + dv;
+        const Eigen::Vector3d innovation = v_registered - v_imu;
+        const double cap = cfg_.imu.velocity_huber_m_s;
+        const double w = cap > 0 && innovation.norm() > cap ? cap / innovation.norm() : 1.0;
+        velocity_world_ = v_imu + cfg_.imu.velocity_gain * w * innovation;
+      } else {
+        velocity_world_ = v_registered;
+      }
+      velocity_known_ = true;
       if (cfg_.imu.source == OrientationSource::kNone)
         yaw_rate_ =
             wrap_angle(heading_of(s.T_est.linear()) - heading_of(T_world_radar_.linear())) / dt;
@@ -495,6 +545,8 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   T_world_radar_ = s.T_est;
   t_prev_us_ = s.t0_us;
   have_pose_ = true;
+  // Keep the accelerometer's velocity changes from just before this scan on.
+  while (imu_dv_.size() > 2 && imu_dv_[1].first <= t_prev_us_) imu_dv_.pop_front();
 }
 
 }  // namespace tiro

@@ -53,6 +53,34 @@ struct ImuConfig {
   /// Default 1: long enough to average a few centimetres of registration jitter down to
   /// ~0.1 m/s^2, short against a start or a stop (a few seconds). 0.5..5.
   double accel_window_s = 1.0;
+  /// Velocity of the constant-velocity prior. 1 is the paper: the velocity registered over the
+  /// last sweep. Below 1, a complementary filter: the accelerometer (rotated by the attitude,
+  /// gravity removed) carries the velocity from scan to scan, and each registered velocity pulls
+  /// it by this gain, the pull capped at velocity_huber_m_s of innovation (a Huber weight).
+  /// Why: the registered velocity of one sweep jitters by 0.2-0.35 m/s (a few centimetres of
+  /// position over 0.25 s, alternating from scan to scan), and where the tilt changes fast the
+  /// radar sees ground that moves with the vehicle, so each registration finds a little less
+  /// motion than there was. With the paper's prior every scan starts from the previous one's
+  /// error (independent quarry winter seed 1, foot of the 26 deg climb: 0.2 m/s registered for
+  /// 2 s against 1.5 m/s true), while the accelerometer shows no such deceleration.
+  /// Default 1 (off). 0.3 (chosen before measuring, not swept) gave KITTI 2-D better on 10 of
+  /// 14 sessions of both simulators, equal on 2, worse on 2 (docs/benchmark.md), but it is not
+  /// safe yet: a tilt error of more than ~2 deg that lasts (after a 2 s IMU gap across the foot
+  /// of a ramp the pitch stays 10-20 deg off for many seconds) is an acceleration bias that the
+  /// capped pull cannot follow, and the velocity runs away (Reliability.TwoSecondImuGap... at
+  /// 0.3: 570-1050 %). It needs an accelerometer-bias state before it can be the default.
+  /// Madgwick attitude only (gyro-prior and radar-only keep the paper's prior). 0.05..1.
+  double velocity_gain = 1.0;
+  /// Innovation (registered minus IMU-carried velocity) beyond which a registration's pull is
+  /// capped, m/s. Default 0.3: the registered velocity of one sweep jitters by about 0.2 m/s
+  /// (a few centimetres over 0.25 s), while a real speed change the accelerometer missed grows
+  /// far slower. 0 disables the cap. 0..10.
+  double velocity_huber_m_s = 0.3;
+  /// Largest acceleration the velocity filter believes, m/s^2: above it the attitude that
+  /// removes gravity must be wrong (12 deg of tilt error gives 2 m/s^2), and the scan takes the
+  /// registered velocity. A ground vehicle off-road accelerates and brakes well below it.
+  /// 0.5..20.
+  double velocity_max_accel_m_s2 = 2.0;
   /// A static window whose gyro std exceeds this (rad/s) raises a warning: it was not static.
   double max_static_gyro_std_rad_s = 0.02;
   /// Rest test on the accelerometer, largest per-axis std (m/s^2). Default 0.15: about 10x the
@@ -181,6 +209,8 @@ class Odometry : public OdometryMethod {
   void look_for_rest(const ImuSample& s);
   void integrate(const ImuSample& s);
   void update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us);
+  bool velocity_filter() const;
+  Eigen::Vector3d imu_dv_at(std::int64_t t_us) const;  ///< imu_dv_ interpolated at t_us
   Eigen::Vector3d gravity_source(const Eigen::Vector3d& gyro_rad_s,
                                  const Eigen::Vector3d& accel_m_s2) const;
   Eigen::Matrix3d R_world_base_imu(
@@ -217,6 +247,16 @@ class Odometry : public OdometryMethod {
   /// Registered positions (odometry world) over the last imu.accel_window_s, for the
   /// along-track acceleration.
   std::deque<std::pair<std::int64_t, Eigen::Vector3d>> track_;
+  /// Accelerometer-integrated velocity change in the odometry world (gravity removed) since
+  /// the first pose, sampled at each IMU sample: for the velocity filter (imu.velocity_gain).
+  std::deque<std::pair<std::int64_t, Eigen::Vector3d>> imu_dv_;
+  Eigen::Vector3d imu_dv_sum_ = Eigen::Vector3d::Zero();
+  /// The last sweep's registered velocity, for the centripetal compensation of the gravity
+  /// reference and the rest test. Not the filtered velocity: that one is carried by the
+  /// attitude, and the attitude by the compensation, a loop that ran away after an IMU gap.
+  Eigen::Vector3d registered_velocity_world_ = Eigen::Vector3d::Zero();
+  bool velocity_known_ = false;    ///< velocity_world_ came from a registration, not a reset
+  double gravity_m_s2_ = 9.80665;  ///< |specific force| at rest (static window), else standard
   /// Along-track acceleration from successive registered velocities (odometry world frame).
   Eigen::Vector3d accel_along_track_world_ = Eigen::Vector3d::Zero();
   double yaw_correction_ = 0;  ///< heading offset of the estimate w.r.t. the IMU's own yaw

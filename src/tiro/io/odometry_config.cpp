@@ -94,6 +94,12 @@ void validate(const OdometryConfig& c) {
       "imu.accel_lowpass_s must be in 0..1");
   req(c.imu.accel_window_s >= 0.5 && c.imu.accel_window_s <= 5,
       "imu.accel_window_s must be in 0.5..5");
+  req(c.imu.velocity_gain >= 0.05 && c.imu.velocity_gain <= 1,
+      "imu.velocity_gain must be in 0.05..1");
+  req(c.imu.velocity_huber_m_s >= 0 && c.imu.velocity_huber_m_s <= 10,
+      "imu.velocity_huber_m_s must be in 0..10");
+  req(c.imu.velocity_max_accel_m_s2 >= 0.5 && c.imu.velocity_max_accel_m_s2 <= 20,
+      "imu.velocity_max_accel_m_s2 must be in 0.5..20");
   req(c.imu.madgwick_beta >= 0 && c.imu.madgwick_beta <= 10, "imu.madgwick_beta must be in 0..10");
   req(c.tilt_filter.gamma_m > 0, "tilt_filter.gamma_m must be > 0");
   req(c.tilt_filter.tau_tilt > 0 && c.tilt_filter.tau_tilt <= 1,

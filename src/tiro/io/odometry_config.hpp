@@ -29,6 +29,9 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("compensate_acceleration", c.imu.compensate_acceleration);
     s.field("accel_window_s", c.imu.accel_window_s);
     s.field("accel_lowpass_s", c.imu.accel_lowpass_s);
+    s.field("velocity_gain", c.imu.velocity_gain);
+    s.field("velocity_huber_m_s", c.imu.velocity_huber_m_s);
+    s.field("velocity_max_accel_m_s2", c.imu.velocity_max_accel_m_s2);
     s.field("max_static_gyro_std_rad_s", c.imu.max_static_gyro_std_rad_s);
     s.field("max_static_accel_std_m_s2", c.imu.max_static_accel_std_m_s2);
     s.field("moving_start_check_s", c.imu.moving_start_check_s);
