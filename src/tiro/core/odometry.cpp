@@ -324,9 +324,8 @@ void Odometry::predict(ScanState& s) const {
   s.T_pred.linear() = R_world_radar(s.t0_us);
   if (have_pose_) {
     const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
-    Eigen::Vector3d v = velocity_world_;
-    if (velocity_filter()) v += 0.5 * (imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_));
-    s.T_pred.translation() = T_world_radar_.translation() + v * dt;
+    if (velocity_filter()) s.imu_dv = imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_);
+    s.T_pred.translation() = T_world_radar_.translation() + (velocity_world_ + 0.5 * s.imu_dv) * dt;
   } else {
     // First scan: the body is at the origin.
     s.T_pred.translation() = -(s.T_pred.linear() * cfg_.T_base_radar.inverse().translation());
@@ -519,10 +518,9 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
       // reset to rest or an IMU gap, set it directly (as the paper's prior does every scan).
       // An implausible acceleration means the attitude that removes gravity is off (after an
       // IMU gap across the foot of a ramp: 3.4 m/s^2 for seconds): the radar's velocity then.
-      const Eigen::Vector3d dv = imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_);
-      const bool plausible = dv.norm() <= cfg_.imu.velocity_max_accel_m_s2 * dt;
+      const bool plausible = s.imu_dv.norm() <= cfg_.imu.velocity_max_accel_m_s2 * dt;
       if (velocity_filter() && velocity_known_ && s.imu_gap_s == 0 && plausible) {
-        const Eigen::Vector3d v_imu = velocity_world_ + dv;
+        const Eigen::Vector3d v_imu = velocity_world_ + s.imu_dv;
         const Eigen::Vector3d innovation = v_registered - v_imu;
         const double cap = cfg_.imu.velocity_huber_m_s;
         const double w = cap > 0 && innovation.norm() > cap ? cap / innovation.norm() : 1.0;

@@ -190,6 +190,8 @@ class Odometry : public OdometryMethod {
     IcpResult icp;
     Eigen::Isometry3d T_est = Eigen::Isometry3d::Identity();  ///< estimated T_world_radar(t0)
     double imu_gap_s = 0;  ///< an IMU gap overlapped this sweep: its yaw prior is widened
+    /// Accelerometer velocity change since the previous scan (velocity filter only), m/s.
+    Eigen::Vector3d imu_dv = Eigen::Vector3d::Zero();
   };
   // The paper's steps (Sec. III, Fig. 2), in its order; add_scan calls them one after another.
   void predict(ScanState& s) const;
