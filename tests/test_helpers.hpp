@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -47,6 +48,18 @@ inline std::string missing_fixture_message(const std::string& rel) {
   } while (0)
 
 namespace tiro::test {
+
+/// The message of the exception of type E that f throws, or "" when f returns.
+/// An exception of another type propagates, so the test fails on it.
+template <typename E = std::exception, typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  return "";
+}
 
 inline nlohmann::json read_json(const std::filesystem::path& p) {
   std::ifstream in(p);

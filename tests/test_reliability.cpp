@@ -43,16 +43,6 @@ PolarScan uniform_scan(int rows, int bins, std::int64_t t0_us) {
   return s;
 }
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // A simulated session with faults injected into its scans and IMU log.
 class FaultySource : public io::SequenceSource {
  public:
@@ -131,7 +121,7 @@ TEST(Reliability, PngHeaderClaimingAHugeImageIsRejectedBeforeAllocating) {
   const auto dir = test::temp_dir("png_bomb");
   const auto path = (dir / "1000.png").string();
   io::write_file_bytes(path, png);
-  const auto msg = error_of([&] { io::read_polar_png(path, io::fomo_layout()); });
+  const auto msg = test::error_of([&] { io::read_polar_png(path, io::fomo_layout()); });
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
   EXPECT_NE(msg.find("header claims 1048576 x 1048576"), std::string::npos) << msg;
 }
@@ -239,7 +229,7 @@ TEST(Reliability, ScanFileWhoseStampsDoNotMatchItsNameIsRejected) {
   fs::copy_file(dir / "navtech/1000000.png", dir / "navtech/1250000.png");
   io::FomoSessionReader reader(dir.string());
   EXPECT_NO_THROW(reader.read_scan(0));
-  const auto msg = error_of([&] { reader.read_scan(1); });
+  const auto msg = test::error_of([&] { reader.read_scan(1); });
   EXPECT_NE(msg.find("1250000.png"), std::string::npos) << msg;
   EXPECT_NE(msg.find("does not match the file name"), std::string::npos) << msg;
 }
@@ -250,13 +240,13 @@ TEST(Reliability, HugeOrNonFiniteQuaternionInTransformsJsonIsRejected) {
   std::ofstream(path) << R"([{"from": "base_link", "to": "navtech",
       "position": {"x": 0, "y": 0, "z": 0.6},
       "orientation": {"w": 1e200, "x": 1e200, "y": 0, "z": 0}}])";
-  const auto msg = error_of([&] { io::read_transforms_json(path); });
+  const auto msg = test::error_of([&] { io::read_transforms_json(path); });
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
   EXPECT_NE(msg.find("base_link -> navtech"), std::string::npos) << msg;
   std::ofstream(path) << R"([{"from": "base_link", "to": "navtech",
       "position": {"x": 0, "y": 0, "z": 0.6},
       "orientation": {"w": 0.9, "x": 0, "y": 0, "z": 0}}])";
-  EXPECT_NE(error_of([&] { io::read_transforms_json(path); }).find("quaternion norm 0.9"),
+  EXPECT_NE(test::error_of([&] { io::read_transforms_json(path); }).find("quaternion norm 0.9"),
             std::string::npos);
 }
 
@@ -266,7 +256,7 @@ TEST(Reliability, ConfigKeysValuesAndRangesAreCheckedWithFileAndKeyPath) {
   auto load_error = [&](const std::string& text) {
     std::ofstream(path) << text;
     OdometryConfig cfg;
-    return error_of([&] { io::load_odometry_config(path, cfg); });
+    return test::error_of([&] { io::load_odometry_config(path, cfg); });
   };
   auto msg = load_error("registration:\n  ? [a, b]\n  : 1\n");
   EXPECT_NE(msg.find(path), std::string::npos) << msg;

@@ -66,16 +66,6 @@ void write_single_scan_bag(const fs::path& path, const std::vector<std::uint8_t>
   w.close();
 }
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
-}
-
 }  // namespace
 
 TEST(Rosbag, RealCdrFixtureInABagDecodesToTheFixtureScan) {
@@ -196,13 +186,13 @@ TEST(Rosbag, Db3AndRosbagFolderReadLikeTheMcap) {
   EXPECT_EQ(from_folder.name(), "bag");
 
   std::ofstream(dir / "junk.db3") << "this is not an SQLite database, just text\n";
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(test::error_of<io::InputError>([&] {
               io::RosbagSource((dir / "junk.db3").string());
             }).find("junk.db3: not a rosbag2 SQLite bag"),
             std::string::npos);
   std::ofstream(dir / "bag" / "metadata.yaml")
       << "rosbag2_bagfile_information:\n  relative_file_paths:\n    - bag_1.db3\n";
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(test::error_of<io::InputError>([&] {
               io::RosbagSource((dir / "bag").string());
             }).find("lists bag_1.db3, which is missing"),
             std::string::npos);
@@ -215,14 +205,15 @@ TEST(Rosbag, TruncatedAndCorruptBagsGiveClearErrors) {
   const auto good = bytes_of(dir / "ok.mcap");
 
   write_bytes(dir / "half.mcap", {good.begin(), good.begin() + good.size() / 2});
-  const std::string half = error_of([&] { io::RosbagSource((dir / "half.mcap").string()); });
+  const std::string half =
+      test::error_of<io::InputError>([&] { io::RosbagSource((dir / "half.mcap").string()); });
   EXPECT_NE(half.find("half.mcap: MCAP: record at byte"), std::string::npos) << half;
   EXPECT_NE(half.find("truncated"), std::string::npos) << half;
 
   auto bad_magic = good;
   bad_magic[1] = 'X';
   write_bytes(dir / "magic.mcap", bad_magic);
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(test::error_of<io::InputError>([&] {
               io::RosbagSource((dir / "magic.mcap").string());
             }).find("not an MCAP file (bad magic)"),
             std::string::npos);
@@ -231,7 +222,8 @@ TEST(Rosbag, TruncatedAndCorruptBagsGiveClearErrors) {
   auto flipped = good;
   flipped[good.size() / 2] ^= 0x5a;
   write_bytes(dir / "flipped.mcap", flipped);
-  const std::string crc = error_of([&] { io::RosbagSource((dir / "flipped.mcap").string()); });
+  const std::string crc =
+      test::error_of<io::InputError>([&] { io::RosbagSource((dir / "flipped.mcap").string()); });
   EXPECT_NE(crc.find("CRC-32 of the records does not match"), std::string::npos) << crc;
 
   // The same flip under zstd breaks the compressed stream or its CRC.
@@ -239,7 +231,8 @@ TEST(Rosbag, TruncatedAndCorruptBagsGiveClearErrors) {
   auto z = bytes_of(dir / "z.mcap");
   z[z.size() / 2] ^= 0x5a;
   write_bytes(dir / "zflip.mcap", z);
-  const std::string zerr = error_of([&] { io::RosbagSource((dir / "zflip.mcap").string()); });
+  const std::string zerr =
+      test::error_of<io::InputError>([&] { io::RosbagSource((dir / "zflip.mcap").string()); });
   EXPECT_TRUE(zerr.find("zstd") != std::string::npos || zerr.find("CRC-32") != std::string::npos)
       << zerr;
 
@@ -252,12 +245,14 @@ TEST(Rosbag, TruncatedAndCorruptBagsGiveClearErrors) {
     w.write(ch, 1, 1, io::encode_imu_cdr(sim.imu()[0], "vectornav"));
     w.close();
   }
-  const std::string none = error_of([&] { io::RosbagSource((dir / "imu_only.mcap").string()); });
+  const std::string none =
+      test::error_of<io::InputError>([&] { io::RosbagSource((dir / "imu_only.mcap").string()); });
   EXPECT_NE(none.find("the bag has: /vn100/data_raw (sensor_msgs/msg/Imu)"), std::string::npos)
       << none;
   io::BagTopics wrong;
   wrong.radar = "/vn100/data_raw";
-  EXPECT_NE(error_of([&] { io::RosbagSource((dir / "imu_only.mcap").string(), wrong); })
+  EXPECT_NE(test::error_of<io::InputError>(
+                [&] { io::RosbagSource((dir / "imu_only.mcap").string(), wrong); })
                 .find("topic /vn100/data_raw carries sensor_msgs/msg/Imu, expected "
                       "navtech_msgs/msg/RadarBScanMsg"),
             std::string::npos);
@@ -280,7 +275,7 @@ TEST(Rosbag, MissingExtrinsicsAskForCalibAndCalibReplacesTfStatic) {
     w.write(ch, 1, 1, io::encode_bscan_cdr(sim.scan(0), "radar_link"));
     w.close();
   }
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(test::error_of<io::InputError>([&] {
               io::RosbagSource((dir / "notf.mcap").string());
             }).find("no /tf_static in the bag for the extrinsics: pass --calib"),
             std::string::npos);
