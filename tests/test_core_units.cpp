@@ -95,6 +95,24 @@ TEST(Madgwick, CentripetalCompensationKeepsASteadyTurnLevel) {
   EXPECT_NEAR(gravity_reference(specific_force, gyro, velocity_body).y(), 0.0, 1e-12);
 }
 
+TEST(Madgwick, AlongTrackAccelerationIsTheChangeOfSpeedNotOfDirection) {
+  // Constant 1.5 m/s whose direction differs by 20 deg between the two half-window means (what
+  // a bumpy registration gives): no tangential acceleration. Projecting v2 - v1 on v2 would
+  // report 1.5 (1 - cos 20 deg) / 0.5 s = +0.18 m/s^2, the rectification that pitched the
+  // attitude in the ruts.
+  const double dt = 0.5, a20 = deg2rad(20.0);
+  const Eigen::Vector3d v1(1.5, 0, 0), v2(1.5 * std::cos(a20), 1.5 * std::sin(a20), 0);
+  EXPECT_NEAR(along_track_acceleration(v1, v2, dt).norm(), 0.0, 1e-12);
+  // Speeding up from 1 to 2 m/s along a slope in 0.5 s: 2 m/s^2 along v2.
+  const Eigen::Vector3d up_slope = Eigen::Vector3d(1, 0, 0.5).normalized();
+  const Eigen::Vector3d a = along_track_acceleration(1.0 * up_slope, 2.0 * up_slope, dt);
+  EXPECT_NEAR((a - 2.0 * up_slope).norm(), 0.0, 1e-12);
+  // Braking, and the degenerate inputs.
+  EXPECT_NEAR(along_track_acceleration(v1, 0.5 * v1, dt).x(), -1.5, 1e-12);
+  EXPECT_EQ(along_track_acceleration(v1, Eigen::Vector3d::Zero(), dt), Eigen::Vector3d::Zero());
+  EXPECT_EQ(along_track_acceleration(v1, v2, 0.0), Eigen::Vector3d::Zero());
+}
+
 TEST(StaticWindow, BiasIsTheMeanGyro) {
   std::vector<ImuSample> s;
   std::mt19937 rng(3);

@@ -187,7 +187,7 @@ TEST(Reliability, RadarThatSeesNoMotionKeepsTheAccelerometersSpeed) {
   ASSERT_TRUE(paper.eval2d && filtered.eval2d);
   std::printf("2-D APE: paper's prior %.2f m, velocity filter %.2f m\n", paper.eval2d->ape_rmse_m,
               filtered.eval2d->ape_rmse_m);
-  // Measured 4.07 m against 2.87 m; without the filter the two runs are the same run.
+  // Measured 3.71 m against 2.89 m; without the filter the two runs are the same run.
   EXPECT_LT(filtered.eval2d->ape_rmse_m, 0.8 * paper.eval2d->ape_rmse_m);
 }
 

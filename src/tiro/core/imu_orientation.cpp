@@ -52,6 +52,13 @@ Eigen::Vector3d gravity_reference(const Eigen::Vector3d& accel_m_s2,
   return accel_m_s2 - gyro_rad_s.cross(velocity_imu_m_s);
 }
 
+Eigen::Vector3d along_track_acceleration(const Eigen::Vector3d& v1_m_s,
+                                         const Eigen::Vector3d& v2_m_s, double dt_s) {
+  const double speed2 = v2_m_s.norm();
+  if (dt_s <= 0 || speed2 <= 0) return Eigen::Vector3d::Zero();
+  return (speed2 - v1_m_s.norm()) / dt_s * (v2_m_s / speed2);
+}
+
 Eigen::Quaterniond tilt_from_accel(const Eigen::Vector3d& accel) {
   const Eigen::Vector3d a = accel.normalized();
   const double roll = std::atan2(a.y(), a.z());

@@ -34,6 +34,15 @@ Eigen::Vector3d gravity_reference(const Eigen::Vector3d& accel_m_s2,
                                   const Eigen::Vector3d& gyro_rad_s,
                                   const Eigen::Vector3d& velocity_imu_m_s);
 
+/// Along-track (tangential) acceleration between two mean velocities dt_s apart: the change of
+/// speed, along v2. Not the projection of v2 - v1 on v2's direction: that also counts every
+/// change of direction as a gain of speed (|v1| (1 - cos angle)), and registered velocities
+/// jitter in direction. Over the ruts of the independent quarry that rectification read as
+/// +0.5-0.9 m/s^2 at a constant 1.5 m/s and pitched Madgwick by up to 2 deg for 20 s. The
+/// change of direction is the centripetal part, which gravity_reference takes from the gyro.
+Eigen::Vector3d along_track_acceleration(const Eigen::Vector3d& v1_m_s,
+                                         const Eigen::Vector3d& v2_m_s, double dt_s);
+
 /// Roll and pitch (yaw 0) of the rotation that brings the measured specific force onto +z.
 Eigen::Quaterniond tilt_from_accel(const Eigen::Vector3d& accel);
 

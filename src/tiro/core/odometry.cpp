@@ -464,10 +464,10 @@ void Odometry::lift_to_6dof(ScanState& s, ScanDiagnostics& d) {
 }
 
 // Along-track acceleration for the gravity reference, from the registered positions of the
-// last imu.accel_window_s: the mean velocities of the window's two halves, differenced and
-// projected on the direction of travel. Differencing single scans would multiply the
-// registration's few centimetres of jitter by 1 / dt^2 (metres per second squared of noise);
-// over a second it is about 0.1 m/s^2, and a start or stop lasts a few seconds.
+// last imu.accel_window_s: the change of speed between the mean velocities of the window's two
+// halves, along the direction of travel (along_track_acceleration). Differencing single scans would
+// multiply the registration's few centimetres of jitter by 1 / dt^2 (metres per second squared of
+// noise); over a second it is about 0.1 m/s^2, and a start or stop lasts a few seconds.
 void Odometry::update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us) {
   accel_along_track_world_.setZero();
   if (!T_est) {
@@ -486,8 +486,7 @@ void Odometry::update_along_track_accel(const Eigen::Isometry3d* T_est, std::int
   if (t_am <= 0 || t_mb <= 0) return;
   const Eigen::Vector3d v1 = (m.second - a.second) / t_am, v2 = (b.second - m.second) / t_mb;
   if (v2.norm() < kRestSpeed_m_s) return;
-  const Eigen::Vector3d along = v2.normalized();
-  accel_along_track_world_ = along.dot(v2 - v1) / (0.5 * (t_am + t_mb)) * along;
+  accel_along_track_world_ = along_track_acceleration(v1, v2, 0.5 * (t_am + t_mb));
 }
 
 // Velocity for the next prior and submap management (Sec. III): the deskewed scan is merged
