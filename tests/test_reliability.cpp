@@ -167,9 +167,9 @@ TEST(Reliability, UnreadableScanIsSkippedAndTheRunGoesOnUnlessStrict) {
 }
 
 // A radar that sees only what moves with the vehicle: scans 100..105 (1.5 s of driving) carry
-// scan 99's image under their own stamps, so each registers as "no motion". This is the stall of
-// the independent quarry's crest, made total. With the paper's constant-velocity prior the
-// velocity decays to zero there, and the first real scan after it starts from rest; the
+// scan 99's image under their own stamps, so each registers as "no motion". This is the stall at
+// the foot of the independent quarry's 26 deg climb, made total. With the paper's constant-velocity
+// prior the velocity decays to zero there, and the first real scan after it starts from rest; the
 // accelerometer-carried velocity (imu.velocity_gain) keeps the speed through it.
 TEST(Reliability, RadarThatSeesNoMotionKeepsTheAccelerometersSpeed) {
   class StaleImage : public FaultySource {
