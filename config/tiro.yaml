@@ -19,6 +19,13 @@ imu:
   max_gap_s: 0.05                  # longer IMU steps are gaps: bridged, reported, wider yaw prior
   gap_yaw_sigma_deg_per_s: 1       # heading uncertainty per second of IMU gap
   max_static_radar_motion_m: 0.3   # radar rest test in the static window (moving start)
+  online_yaw_bias: false           # up-axis gyro bias from the heading innovations (Kalman)
+  gyro_noise_density_rad_s_sqrt_hz: 6.17e-05  # VN-100 (Kalibr): the static window's bias error
+  gyro_bias_walk_rad_s2_sqrt_hz: 1.28e-06     # VN-100 (Kalibr): the bias filter's process noise
+  yaw_bias_innovation_age_s: 5     # innovation = -bias x this (the submap's age, measured)
+  yaw_bias_innovation_sigma_deg: 0.02  # one scan's innovation noise (measured)
+  yaw_rate_error_sigma: 0.005      # prior std of the innovation's turn-rate term (scale factor)
+  yaw_bias_max_rad_s: 0.005        # bound on the online bias (half of it: std after a moving start)
 features:
   k: 10                            # Table I
   r_min_m: 5                       # Table I

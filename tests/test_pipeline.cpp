@@ -1,15 +1,20 @@
 // End to end: simulated quarry through the whole pipeline, determinism, configuration errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "test_helpers.hpp"
+#include "tiro/core/odometry.hpp"
 #include "tiro/io/error.hpp"
 #include "tiro/io/odometry_config.hpp"
 #include "tiro/io/text_table.hpp"
 #include "tiro/io/trajectory_io.hpp"
+#include "tiro/sim/sim_config.hpp"
+#include "tiro/sim/simulator.hpp"
 
 using namespace tiro;
 namespace fs = std::filesystem;
@@ -180,4 +185,78 @@ TEST(EndToEnd, BadScanMidwayKeepsTheTrajectorySoFar) {
       test::run_tiro("run " + session.string() + " --quiet --out " + (dir / "run2").string());
   EXPECT_NE(m.exit_code, 0);
   EXPECT_NE(m.output.find("vectornav.csv"), std::string::npos) << m.output;
+}
+
+namespace {
+
+// Heading (rad) of a rotation about the world z axis, for the yaw comparisons below.
+double heading_rad(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+}  // namespace
+
+TEST(OnlineYawBias, LearnsAGyroBiasTheStaticWindowMissed) {
+  // Flat red streets, with a constant extra bias on the IMU's up axis from the end of the
+  // static window on: the window cannot see it, so only the online estimate can. It is three
+  // times the filter's initial uncertainty (a VN-100's white noise averaged over the 10 s
+  // window, 2e-5 rad/s), so it dominates the simulated gyro's own residual bias.
+  auto sim_cfg = sim::make_simulator_config("red", "summer", 4);
+  sim_cfg.max_duration_s = 130;
+  const sim::Simulator sim(sim_cfg);
+  OdometryConfig base;
+  io::set_extrinsics(base, sim.calibration());
+  const Eigen::Vector3d up_imu = base.T_base_imu.linear().transpose() * Eigen::Vector3d::UnitZ();
+  constexpr double kExtraBias_rad_s = 6e-5;
+  auto imu = sim.imu();
+  const std::int64_t window_end_us =
+      imu.front().t_us + std::int64_t(base.imu.static_window_s * 1e6) + 500000;
+  for (auto& s : imu)
+    if (s.t_us > window_end_us) s.gyro_rad_s += kExtraBias_rad_s * up_imu;
+
+  struct Outcome {
+    double late_drift_deg;  ///< growth of the heading error over the last 50 s
+    double online_bias_rad_s;
+  };
+  const auto run = [&](bool online) {
+    OdometryConfig cfg = base;
+    cfg.imu.online_yaw_bias = online;
+    Odometry odom(cfg);
+    std::size_t next = 0;
+    std::vector<StampedPose> poses;
+    for (std::size_t i = 0; i < sim.num_scans(); ++i) {
+      const PolarScan scan = sim.scan(i);
+      while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
+        odom.add_imu(imu[next++]);
+      if (next < imu.size()) odom.add_imu(imu[next++]);
+      const auto r = odom.add_scan(scan);
+      if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
+    }
+    EXPECT_GT(poses.size(), 400u);
+    // Heading error relative to the first pose, at pose k.
+    const auto error_deg = [&](const StampedPose& p) {
+      const auto truth = [&](const StampedPose& q) -> Eigen::Matrix3d {
+        return sim.truth_at_us(std::int64_t(std::llround(q.t_s * 1e6))).linear();
+      };
+      const double est =
+          heading_rad(poses.front().T_world_body.linear().transpose() * p.T_world_body.linear());
+      const double gt = heading_rad(truth(poses.front()).transpose() * truth(p));
+      return std::remainder(est - gt, 2 * std::numbers::pi) * 180 / std::numbers::pi;
+    };
+    std::size_t k = poses.size() - 1;
+    while (k > 0 && poses.back().t_s - poses[k].t_s < 50) --k;
+    return Outcome{std::abs(error_deg(poses.back()) - error_deg(poses[k])),
+                   up_imu.dot(odom.gyro_bias())};
+  };
+  const Outcome on = run(true), off = run(false);
+  std::printf(
+      "heading drift over the last 50 s: %.3f deg with the online bias, %.3f without; "
+      "bias seen %.2e rad/s\n",
+      on.late_drift_deg, off.late_drift_deg, on.online_bias_rad_s - off.online_bias_rad_s);
+  // Without it the heading runs off at nearly the extra bias (0.17 deg per 50 s, less the
+  // registration's slow pull). With it the filter has taken up more than half of the bias by
+  // then (measured: 3.7e-5 of 6e-5 rad/s, drift 0.10 against 0.20 deg; its turn-rate term takes
+  // part of what the turns show).
+  EXPECT_GT(off.late_drift_deg, 0.1);
+  EXPECT_LT(on.late_drift_deg, 0.65 * off.late_drift_deg);
+  EXPECT_NEAR(on.online_bias_rad_s - off.online_bias_rad_s, kExtraBias_rad_s,
+              0.5 * kExtraBias_rad_s);
 }

@@ -218,6 +218,15 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
     mt /= sw;
     for (const auto& p : buf) H += p.w * (p.s - ms) * (p.t - mt).transpose();
     res.rmse_m = std::sqrt(sum_r2 / std::max(1e-12, sw_pairs));
+    {
+      Eigen::Vector2d m_pairs = Eigen::Vector2d::Zero();
+      for (int i = 0; i < pairs; ++i) m_pairs += buf[i].w * buf[i].s;
+      m_pairs /= std::max(1e-12, sw_pairs);
+      double spread = 0;
+      for (int i = 0; i < pairs; ++i) spread += buf[i].w * (buf[i].s - m_pairs).squaredNorm();
+      res.yaw_information_pairs = spread / (cfg.point_sigma_m * cfg.point_sigma_m);
+      res.yaw_information_prior = cfg.prior_term ? 1.0 / (sigma_yaw * sigma_yaw) : 0.0;
+    }
     // Closed-form 2-D rotation maximising sum w (t - mt) . R (s - ms).
     const double dtheta = std::atan2(H(0, 1) - H(1, 0), H(0, 0) + H(1, 1));
     const Eigen::Rotation2Dd dR(dtheta);

@@ -103,7 +103,11 @@ struct IcpResult {
   bool converged = false;
   int iterations = 0;
   int correspondences = 0;
-  double rmse_m = 0;    ///< weighted RMS pair distance at the last iteration
+  double rmse_m = 0;  ///< weighted RMS pair distance at the last iteration
+  /// Heading information (1/rad^2) of the pairs and of the prior at the last iteration: the
+  /// pairs' share of the heading correction is data / (data + prior), so the correction divided
+  /// by that share is what the pairs alone say (the heading innovation).
+  double yaw_information_pairs = 0, yaw_information_prior = 0;
   std::string failure;  ///< empty on success
 };
 

@@ -12,6 +12,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 /// Registered speed below which the vehicle counts as at rest (bias from a later rest period).
 constexpr double kRestSpeed_m_s = 0.05;
+/// Largest heading innovation one scan feeds to the online gyro bias (imu.online_yaw_bias).
+constexpr double kMaxBiasInnovation_rad = 0.5 * std::numbers::pi / 180.0;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -39,6 +41,7 @@ Odometry::Odometry(OdometryConfig cfg)
       submaps_(cfg_.submaps, cfg_.icp.voxel_m),
       madgwick_(cfg_.imu.madgwick_beta) {
   if (cfg_.imu.source == OrientationSource::kNone) imu_ready_ = true;
+  up_imu_ = cfg_.T_base_imu.linear().transpose() * Eigen::Vector3d::UnitZ();
 }
 
 void Odometry::add_imu(const ImuSample& s) {
@@ -87,6 +90,8 @@ void Odometry::initialise_moving(const StaticWindowEstimate& est, const char* cu
   madgwick_.set_orientation(tilt_from_accel(est.mean_accel_m_s2));
   bias_.setZero();
   bias_pending_ = true;
+  // No static window: the bias is only known to be below the bound.
+  start_yaw_bias_filter(cfg_.imu.yaw_bias_max_rad_s * cfg_.imu.yaw_bias_max_rad_s / 4);
   start_imu_from_startup();
 }
 
@@ -104,6 +109,11 @@ void Odometry::look_for_rest(const ImuSample& s) {
   if (est.gyro_std_rad_s <= cfg_.imu.max_static_gyro_std_rad_s / 4 &&
       est.accel_std_m_s2 <= cfg_.imu.max_static_accel_std_m_s2 / 2) {
     bias_ = est.gyro_bias_rad_s;
+    // The rest period measured the whole bias; the turn-rate term is not a bias and stays.
+    yaw_bias_rad_s_ = 0;
+    yaw_bias_cov_.row(0).setZero();
+    yaw_bias_cov_.col(0).setZero();
+    yaw_bias_cov_(0, 0) = static_bias_variance(span_s);
     bias_pending_ = false;
     char buf[160];
     std::snprintf(buf, sizeof buf,
@@ -114,10 +124,27 @@ void Odometry::look_for_rest(const ImuSample& s) {
   rest_block_.clear();
 }
 
+void Odometry::start_yaw_bias_filter(double bias_variance) {
+  yaw_bias_rad_s_ = 0;
+  yaw_rate_error_ = 0;
+  yaw_bias_cov_ = Eigen::Matrix2d::Zero();
+  yaw_bias_cov_(0, 0) = bias_variance;
+  yaw_bias_cov_(1, 1) = cfg_.imu.yaw_rate_error_sigma * cfg_.imu.yaw_rate_error_sigma;
+}
+
+// Variance of a gyro bias taken as the mean over span_s at rest: white noise averaged down.
+double Odometry::static_bias_variance(double span_s) const {
+  const double nd = cfg_.imu.gyro_noise_density_rad_s_sqrt_hz;
+  return nd * nd / std::max(span_s, 1e-3);
+}
+
 void Odometry::initialise_imu() {
   rest_reference_.reset();
   const auto est = estimate_static_window(startup_, cfg_.imu.static_window_s);
   bias_ = cfg_.imu.static_window_s > 0 ? est.gyro_bias_rad_s : Eigen::Vector3d::Zero();
+  start_yaw_bias_filter(cfg_.imu.static_window_s > 0
+                            ? static_bias_variance(cfg_.imu.static_window_s)
+                            : cfg_.imu.yaw_bias_max_rad_s * cfg_.imu.yaw_bias_max_rad_s / 4);
   if (cfg_.imu.static_window_s > 0 && est.gyro_std_rad_s > cfg_.imu.max_static_gyro_std_rad_s)
     warnings_.push_back("static window does not look static: gyro std " +
                         std::to_string(est.gyro_std_rad_s) +
@@ -147,7 +174,7 @@ void Odometry::integrate(const ImuSample& s) {
   const std::int64_t prev_us = last_imu_us_;
   last_imu_us_ = s.t_us;
   if (bias_pending_) look_for_rest(s);
-  const Eigen::Vector3d w = s.gyro_rad_s - bias_;
+  const Eigen::Vector3d w = s.gyro_rad_s - bias_ - yaw_bias_rad_s_ * up_imu_;
   const bool gap = dt > cfg_.imu.max_gap_s && nominal_imu_dt_s_ > 0;
   if (gap) {
     if (++gaps_ <= 5) {
@@ -284,6 +311,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   d.ms_update = ms_since(t);
 
   out.pose = {s.t0_us * 1e-6, s.T_est * cfg_.T_base_radar.inverse()};
+  d.yaw_bias_rad_s = yaw_bias_rad_s_;
   d.ms_total = ms_since(t_start);
   return out;
 }
@@ -459,8 +487,54 @@ void Odometry::lift_to_6dof(ScanState& s, ScanDiagnostics& d) {
     const double dyaw = wrap_angle(heading_of(T_icp.linear()) - heading_of(s.T_pred.linear()));
     yaw_correction_ = wrap_angle(yaw_correction_ + dyaw);
     s.T_est.linear() = R_world_radar(s.t0_us);
+    d.heading_correction_deg = rad2deg(dyaw);
+    if (s.icp.yaw_information_pairs > 0) {
+      const double innovation = dyaw * (s.icp.yaw_information_pairs + s.icp.yaw_information_prior) /
+                                s.icp.yaw_information_pairs;
+      d.heading_innovation_deg = rad2deg(innovation);
+      update_yaw_bias(s, d, innovation);
+    }
   }
   s.T_est.translation() = T_icp.translation();
+}
+
+// Online up-axis gyro bias (imu.online_yaw_bias): a two-state Kalman filter whose measurement is
+// the heading innovation, modelled as -(b + e * yaw rate) x yaw_bias_innovation_age_s plus white
+// noise. Only b is applied to the gyro. The rate term e takes what is proportional to the turn
+// rate, so that it is not read as a bias on a run that turns mostly one way: a gyro scale-factor
+// error, and the registration's own tendency to find a little less rotation than there was
+// (tiro's simulator has no scale-factor error, yet its 2 km orange loop gives innovations of
+// +1.2e-4 rad in left turns and -1.8e-4 rad in right turns; a bias-only filter took them as a
+// bias and turned the heading 0.9 deg further off). Scans registered to a submap at another tilt
+// (the fallback) or across an IMU gap (a widened prior) measure something else.
+void Odometry::update_yaw_bias(const ScanState& s, const ScanDiagnostics& d,
+                               double heading_innovation_rad) {
+  const ImuConfig& c = cfg_.imu;
+  if (!c.online_yaw_bias || c.source != OrientationSource::kMadgwick ||
+      d.status != ScanStatus::kRegistered || s.imu_gap_s > 0 || !have_pose_)
+    return;
+  const double dt_s = double(s.t0_us - t_prev_us_) * 1e-6;
+  if (dt_s <= 0) return;
+  yaw_bias_cov_(0, 0) += c.gyro_bias_walk_rad_s2_sqrt_hz * c.gyro_bias_walk_rad_s2_sqrt_hz * dt_s;
+  // One bad registration must not move the bias far: 0.5 deg of innovation is a residual bias of
+  // ~2e-3 rad/s, a VN-100 turn-on bias that no static window removed.
+  const double innovation =
+      std::clamp(heading_innovation_rad, -kMaxBiasInnovation_rad, kMaxBiasInnovation_rad);
+  const double yaw_rate =
+      wrap_angle(heading_of(s.T_pred.linear()) - heading_of(T_world_radar_.linear())) / dt_s;
+  // A bias along the up axis turns the world heading by its vertical component only.
+  const Eigen::Matrix3d R_w_imu = R_world_base_imu(s.t0_us) * cfg_.T_base_imu.linear();
+  const double h = c.yaw_bias_innovation_age_s * std::max(0.5, (R_w_imu * up_imu_).z());
+  const Eigen::Vector2d H(-h, -h * yaw_rate);
+  const double noise_rad = deg2rad(c.yaw_bias_innovation_sigma_deg);
+  const Eigen::Vector2d PH = yaw_bias_cov_ * H;
+  const Eigen::Vector2d K = PH / (H.dot(PH) + noise_rad * noise_rad);
+  // The bias estimate is already applied to the gyro; the rate term is not.
+  const Eigen::Vector2d step = K * (innovation - H(1) * yaw_rate_error_);
+  yaw_bias_cov_ -= K * PH.transpose();
+  yaw_bias_rad_s_ =
+      std::clamp(yaw_bias_rad_s_ + step(0), -c.yaw_bias_max_rad_s, c.yaw_bias_max_rad_s);
+  yaw_rate_error_ += step(1);
 }
 
 // Along-track acceleration for the gravity reference, from the registered positions of the

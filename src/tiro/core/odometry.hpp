@@ -103,6 +103,43 @@ struct ImuConfig {
   /// Heading uncertainty per second of IMU gap, deg/s. Default 1: a vehicle's yaw rate changes by
   /// about that much within a second or two of driving. 0.01..30.
   double gap_yaw_sigma_deg_per_s = 1.0;
+  /// Online estimate of the gyro bias along the body's up axis: a Kalman filter on the heading
+  /// innovation, what the registration's pairs alone say against the gyro-propagated heading
+  /// (IcpResult). Why: the yaw prior holds the heading to the gyro (icp.prior_sigma_yaw_deg), so
+  /// the registration's pull on it is a few tenths of a percent per scan, and a residual bias
+  /// left by the static window turns the heading steadily (tiro red summer seed 1: 0.38 deg over
+  /// 216 s; the filter holds it to 0.06 deg). Default false: over three seeds per kind of both
+  /// simulators it moved the KITTI 2-D medians by less than their noise, and it made tiro's 2 km
+  /// orange runs worse in 3-D (seed 1: 1.84 -> 2.09 %), because there the innovations carry a
+  /// turn-rate-proportional part that no gyro bias explains (docs/benchmark.md, session 9). Only
+  /// with the Madgwick attitude, only from scans registered to a tilt-compatible submap outside
+  /// IMU gaps; a later rest period (moving start) restarts the bias.
+  bool online_yaw_bias = false;
+  /// Gyro white noise, rad/s/sqrt(Hz): sets how well the static window knows the bias (the
+  /// filter's initial uncertainty is this / sqrt(static_window_s)). Default 6.17e-5, the VN-100
+  /// of FoMo (fixtures/fomo/kalibr-vectornav.yaml). 1e-6..1e-2.
+  double gyro_noise_density_rad_s_sqrt_hz = 6.17e-5;
+  /// Gyro bias random walk, rad/s^2/sqrt(Hz): how fast the bias wanders, the filter's process
+  /// noise. Default 1.28e-6, the same Kalibr file. 1e-8..1e-3.
+  double gyro_bias_walk_rad_s2_sqrt_hz = 1.28e-6;
+  /// The filter's measurement model: a residual bias b gives a heading innovation of about
+  /// -b x this age, s, because the submap a scan registers to was built from the scans of the
+  /// last seconds (each at the gyro's heading of its time). Default 5, measured: tiro red summer
+  /// seed 1, mean innovation -1.5e-4 rad against 3.3e-5 rad/s of heading drift. 0.5..60.
+  double yaw_bias_innovation_age_s = 5.0;
+  /// Noise of one scan's heading innovation, degrees. Default 0.02 (3.5e-4 rad, the std
+  /// measured on the same run). The innovations are correlated over 10-30 scans, so this is
+  /// optimistic; 0.05-0.1 were measured too (docs/benchmark.md). 0.001..1.
+  double yaw_bias_innovation_sigma_deg = 0.02;
+  /// Prior std of the turn-rate term of the innovation model (a fraction of the yaw rate): it
+  /// takes gyro scale-factor error and the registration's own rotation shrinkage, so that a run
+  /// that turns mostly one way does not read them as a bias. Default 0.005 (0.5 %: the
+  /// independent world's scale-factor errors are 0.1-0.3 %). 0.0001..0.1.
+  double yaw_rate_error_sigma = 0.005;
+  /// Bound on the online bias estimate, rad/s: a larger heading drift is not a gyro bias.
+  /// Default 0.005 (2.5x a VN-100-class turn-on bias, which the static window removes anyway);
+  /// half of it is the initial std after a moving start (no static window). 0.0001..0.1.
+  double yaw_bias_max_rad_s = 0.005;
   /// The radar's own rest test inside the static window: each scan is registered against the
   /// window's first scan, and a displacement beyond this (m) means the vehicle was moving (a
   /// smooth drive can keep the gyro and accelerometer under their rest thresholds). Handled as
@@ -154,6 +191,9 @@ struct ScanDiagnostics {
   int icp_iterations = 0, icp_correspondences = 0;
   double icp_rmse_m = 0;
   double imu_gap_s = 0;  ///< IMU gap overlapping this sweep (its yaw prior was widened), s
+  double heading_correction_deg = 0;  ///< registered minus predicted heading
+  double heading_innovation_deg = 0;  ///< what the pairs alone say (IcpResult)
+  double yaw_bias_rad_s = 0;          ///< online gyro bias along the up axis after this scan
   int matched_submap = -1, inserted_submap = -1, submaps = 0;
   double ms_features = 0, ms_deskew = 0, ms_lookup = 0, ms_filter = 0, ms_icp = 0, ms_update = 0,
          ms_total = 0;
@@ -173,7 +213,8 @@ class Odometry : public OdometryMethod {
   /// Non-fatal conditions (e.g. a static window that moved). The library never prints.
   const std::vector<std::string>& warnings() const override { return warnings_; }
   bool imu_ready() const { return imu_ready_; }
-  Eigen::Vector3d gyro_bias() const { return bias_; }
+  /// Gyro bias in use: the static window's (or rest period's) plus the online z estimate.
+  Eigen::Vector3d gyro_bias() const { return bias_ + yaw_bias_rad_s_ * up_imu_; }
 
  private:
   /// What the steps of one scan share, in the order the steps fill it in.
@@ -201,10 +242,13 @@ class Odometry : public OdometryMethod {
                    std::vector<double>& weights, ScanDiagnostics& d) const;
   void register_scan(ScanState& s, ScanDiagnostics& d) const;
   void lift_to_6dof(ScanState& s, ScanDiagnostics& d);
+  void update_yaw_bias(const ScanState& s, const ScanDiagnostics& d, double heading_innovation_rad);
   void update_submaps(ScanState& s, ScanDiagnostics& d);
   StampedPose static_window_pose(std::int64_t t0_us) const;
 
   void initialise_imu();
+  double static_bias_variance(double span_s) const;
+  void start_yaw_bias_filter(double bias_variance);
   void initialise_moving(const StaticWindowEstimate& est, const char* cue);
   void start_imu_from_startup();
   bool radar_says_moving(const std::vector<RadarPoint>& features);
@@ -226,6 +270,12 @@ class Odometry : public OdometryMethod {
   bool imu_ready_ = false;
   std::vector<ImuSample> startup_;
   Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
+  /// Online bias along up_imu_ (imu.online_yaw_bias), on top of bias_; the turn-rate term of its
+  /// measurement model (not applied); their covariance.
+  double yaw_bias_rad_s_ = 0;
+  double yaw_rate_error_ = 0;
+  Eigen::Matrix2d yaw_bias_cov_ = Eigen::Matrix2d::Zero();
+  Eigen::Vector3d up_imu_ = Eigen::Vector3d::UnitZ();  ///< the body's up axis in the IMU frame
   MadgwickFilter madgwick_;
   OrientationBuffer attitude_;
   std::int64_t last_imu_us_ = 0;

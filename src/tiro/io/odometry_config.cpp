@@ -137,6 +137,19 @@ void validate(const OdometryConfig& c) {
   req(c.imu.max_gap_s > 0 && c.imu.max_gap_s <= 10, "imu.max_gap_s must be in (0, 10]");
   req(c.imu.gap_yaw_sigma_deg_per_s >= 0.01 && c.imu.gap_yaw_sigma_deg_per_s <= 30,
       "imu.gap_yaw_sigma_deg_per_s must be in 0.01..30");
+  req(c.imu.gyro_noise_density_rad_s_sqrt_hz >= 1e-6 &&
+          c.imu.gyro_noise_density_rad_s_sqrt_hz <= 1e-2,
+      "imu.gyro_noise_density_rad_s_sqrt_hz must be in 1e-6..1e-2");
+  req(c.imu.gyro_bias_walk_rad_s2_sqrt_hz >= 1e-8 && c.imu.gyro_bias_walk_rad_s2_sqrt_hz <= 1e-3,
+      "imu.gyro_bias_walk_rad_s2_sqrt_hz must be in 1e-8..1e-3");
+  req(c.imu.yaw_bias_innovation_age_s >= 0.5 && c.imu.yaw_bias_innovation_age_s <= 60,
+      "imu.yaw_bias_innovation_age_s must be in 0.5..60");
+  req(c.imu.yaw_bias_innovation_sigma_deg >= 0.001 && c.imu.yaw_bias_innovation_sigma_deg <= 1,
+      "imu.yaw_bias_innovation_sigma_deg must be in 0.001..1");
+  req(c.imu.yaw_rate_error_sigma >= 1e-4 && c.imu.yaw_rate_error_sigma <= 0.1,
+      "imu.yaw_rate_error_sigma must be in 0.0001..0.1");
+  req(c.imu.yaw_bias_max_rad_s >= 1e-4 && c.imu.yaw_bias_max_rad_s <= 0.1,
+      "imu.yaw_bias_max_rad_s must be in 0.0001..0.1");
   req(c.features.r_max_m <= 10000, "features.r_max_m must be <= 10000");
   req(c.icp.voxel_m <= 100 && c.tilt_filter.gamma_m <= 1000 && c.submaps.r_submap_m <= 10000,
       "registration.voxel_m <= 100, tilt_filter.gamma_m <= 1000, submaps.r_submap_m <= 10000");

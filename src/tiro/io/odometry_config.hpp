@@ -39,6 +39,13 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("max_gap_s", c.imu.max_gap_s);
     s.field("gap_yaw_sigma_deg_per_s", c.imu.gap_yaw_sigma_deg_per_s);
     s.field("max_static_radar_motion_m", c.imu.max_static_radar_motion_m);
+    s.field("online_yaw_bias", c.imu.online_yaw_bias);
+    s.field("gyro_noise_density_rad_s_sqrt_hz", c.imu.gyro_noise_density_rad_s_sqrt_hz);
+    s.field("gyro_bias_walk_rad_s2_sqrt_hz", c.imu.gyro_bias_walk_rad_s2_sqrt_hz);
+    s.field("yaw_bias_innovation_age_s", c.imu.yaw_bias_innovation_age_s);
+    s.field("yaw_bias_innovation_sigma_deg", c.imu.yaw_bias_innovation_sigma_deg);
+    s.field("yaw_rate_error_sigma", c.imu.yaw_rate_error_sigma);
+    s.field("yaw_bias_max_rad_s", c.imu.yaw_bias_max_rad_s);
   });
   v.section("features", [&](auto& s) {
     s.field("k", c.features.k);
