@@ -171,18 +171,20 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
   const Eigen::Vector2d virtual_src[4] = {
       centroid + Eigen::Vector2d(lever_m, 0), centroid - Eigen::Vector2d(lever_m, 0),
       centroid + Eigen::Vector2d(0, lever_m), centroid - Eigen::Vector2d(0, lever_m)};
+  struct Pair {
+    Eigen::Vector2d s, t;
+    double w;
+  };
+  static thread_local std::vector<Pair> buf;
+  int pairs = 0;  // the data pairs at the front of buf (the prior's virtual pairs follow)
+  double sw_pairs = 0;
   for (int it = 0; it < cfg.max_iterations; ++it) {
     res.iterations = it + 1;
     // Accumulate weighted means and cross-covariance of the pairs.
     double sw = 0, sum_r2 = 0;
     Eigen::Vector2d ms = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
     Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
-    int pairs = 0;
-    struct Pair {
-      Eigen::Vector2d s, t;
-      double w;
-    };
-    static thread_local std::vector<Pair> buf;
+    pairs = 0;
     buf.clear();
     for (std::size_t i = 0; i < source.size(); ++i) {
       const Eigen::Vector2d s = res.T_target_source * source[i];
@@ -198,7 +200,7 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
       }
     }
     res.correspondences = pairs;
-    const double sw_pairs = sw;
+    sw_pairs = sw;
     if (cfg.prior_term && pairs >= cfg.min_correspondences && sw > 0) {
       for (const auto& v : virtual_src) {
         buf.push_back({res.T_target_source * v, initial * v, w_virtual});
@@ -218,15 +220,6 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
     mt /= sw;
     for (const auto& p : buf) H += p.w * (p.s - ms) * (p.t - mt).transpose();
     res.rmse_m = std::sqrt(sum_r2 / std::max(1e-12, sw_pairs));
-    {
-      Eigen::Vector2d m_pairs = Eigen::Vector2d::Zero();
-      for (int i = 0; i < pairs; ++i) m_pairs += buf[i].w * buf[i].s;
-      m_pairs /= std::max(1e-12, sw_pairs);
-      double spread = 0;
-      for (int i = 0; i < pairs; ++i) spread += buf[i].w * (buf[i].s - m_pairs).squaredNorm();
-      res.yaw_information_pairs = spread / (cfg.point_sigma_m * cfg.point_sigma_m);
-      res.yaw_information_prior = cfg.prior_term ? 1.0 / (sigma_yaw * sigma_yaw) : 0.0;
-    }
     // Closed-form 2-D rotation maximising sum w (t - mt) . R (s - ms).
     const double dtheta = std::atan2(H(0, 1) - H(1, 0), H(0, 0) + H(1, 1));
     const Eigen::Rotation2Dd dR(dtheta);
@@ -240,6 +233,15 @@ IcpResult register_icp_2d(const std::vector<Eigen::Vector2d>& source,
       break;
     }
   }
+  // Heading information of the last iteration's pairs: their weighted spread about their centroid
+  // (rotation about it is what a pair set constrains), in units of point_sigma_m.
+  Eigen::Vector2d m_pairs = Eigen::Vector2d::Zero();
+  for (int i = 0; i < pairs; ++i) m_pairs += buf[i].w * buf[i].s;
+  m_pairs /= std::max(1e-12, sw_pairs);
+  double spread = 0;
+  for (int i = 0; i < pairs; ++i) spread += buf[i].w * (buf[i].s - m_pairs).squaredNorm();
+  res.yaw_information_pairs = spread / (cfg.point_sigma_m * cfg.point_sigma_m);
+  res.yaw_information_prior = cfg.prior_term ? 1.0 / (sigma_yaw * sigma_yaw) : 0.0;
   const Eigen::Isometry2d corr = initial.inverse() * res.T_target_source;
   const double corr_angle = std::abs(angle_of(corr));
   if (corr.translation().norm() > cfg.max_correction_m ||
