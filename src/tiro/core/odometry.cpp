@@ -90,8 +90,7 @@ void Odometry::initialise_moving(const StaticWindowEstimate& est, const char* cu
   madgwick_.set_orientation(tilt_from_accel(est.mean_accel_m_s2));
   bias_.setZero();
   bias_pending_ = true;
-  // No static window: the bias is only known to be below the bound.
-  start_yaw_bias_filter(cfg_.imu.yaw_bias_max_rad_s * cfg_.imu.yaw_bias_max_rad_s / 4);
+  start_yaw_bias_filter(static_bias_variance(0));
   start_imu_from_startup();
 }
 
@@ -110,10 +109,7 @@ void Odometry::look_for_rest(const ImuSample& s) {
       est.accel_std_m_s2 <= cfg_.imu.max_static_accel_std_m_s2 / 2) {
     bias_ = est.gyro_bias_rad_s;
     // The rest period measured the whole bias; the turn-rate term is not a bias and stays.
-    yaw_bias_rad_s_ = 0;
-    yaw_bias_cov_.row(0).setZero();
-    yaw_bias_cov_.col(0).setZero();
-    yaw_bias_cov_(0, 0) = static_bias_variance(span_s);
+    start_yaw_bias_filter(static_bias_variance(span_s), /*keep_rate_term=*/true);
     bias_pending_ = false;
     char buf[160];
     std::snprintf(buf, sizeof buf,
@@ -124,27 +120,32 @@ void Odometry::look_for_rest(const ImuSample& s) {
   rest_block_.clear();
 }
 
-void Odometry::start_yaw_bias_filter(double bias_variance) {
+void Odometry::start_yaw_bias_filter(double bias_variance, bool keep_rate_term) {
   yaw_bias_rad_s_ = 0;
-  yaw_rate_error_ = 0;
+  const double rate_variance = yaw_bias_cov_(1, 1);
   yaw_bias_cov_ = Eigen::Matrix2d::Zero();
   yaw_bias_cov_(0, 0) = bias_variance;
-  yaw_bias_cov_(1, 1) = cfg_.imu.yaw_rate_error_sigma * cfg_.imu.yaw_rate_error_sigma;
+  if (keep_rate_term) {
+    yaw_bias_cov_(1, 1) = rate_variance;
+  } else {
+    yaw_rate_error_ = 0;
+    yaw_bias_cov_(1, 1) = cfg_.imu.yaw_rate_error_sigma * cfg_.imu.yaw_rate_error_sigma;
+  }
 }
 
 // Variance of a gyro bias taken as the mean over span_s at rest: white noise averaged down.
+// Without a rest period (span_s 0, a moving start) it is only known to be below the bound.
 double Odometry::static_bias_variance(double span_s) const {
+  if (span_s <= 0) return cfg_.imu.yaw_bias_max_rad_s * cfg_.imu.yaw_bias_max_rad_s / 4;
   const double nd = cfg_.imu.gyro_noise_density_rad_s_sqrt_hz;
-  return nd * nd / std::max(span_s, 1e-3);
+  return nd * nd / span_s;
 }
 
 void Odometry::initialise_imu() {
   rest_reference_.reset();
   const auto est = estimate_static_window(startup_, cfg_.imu.static_window_s);
   bias_ = cfg_.imu.static_window_s > 0 ? est.gyro_bias_rad_s : Eigen::Vector3d::Zero();
-  start_yaw_bias_filter(cfg_.imu.static_window_s > 0
-                            ? static_bias_variance(cfg_.imu.static_window_s)
-                            : cfg_.imu.yaw_bias_max_rad_s * cfg_.imu.yaw_bias_max_rad_s / 4);
+  start_yaw_bias_filter(static_bias_variance(cfg_.imu.static_window_s));
   if (cfg_.imu.static_window_s > 0 && est.gyro_std_rad_s > cfg_.imu.max_static_gyro_std_rad_s)
     warnings_.push_back("static window does not look static: gyro std " +
                         std::to_string(est.gyro_std_rad_s) +

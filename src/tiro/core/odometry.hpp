@@ -213,7 +213,7 @@ class Odometry : public OdometryMethod {
   /// Non-fatal conditions (e.g. a static window that moved). The library never prints.
   const std::vector<std::string>& warnings() const override { return warnings_; }
   bool imu_ready() const { return imu_ready_; }
-  /// Gyro bias in use: the static window's (or rest period's) plus the online z estimate.
+  /// Gyro bias in use: the static window's (or rest period's) plus the online up-axis estimate.
   Eigen::Vector3d gyro_bias() const { return bias_ + yaw_bias_rad_s_ * up_imu_; }
 
  private:
@@ -248,7 +248,7 @@ class Odometry : public OdometryMethod {
 
   void initialise_imu();
   double static_bias_variance(double span_s) const;
-  void start_yaw_bias_filter(double bias_variance);
+  void start_yaw_bias_filter(double bias_variance, bool keep_rate_term = false);
   void initialise_moving(const StaticWindowEstimate& est, const char* cue);
   void start_imu_from_startup();
   bool radar_says_moving(const std::vector<RadarPoint>& features);
