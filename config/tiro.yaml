@@ -34,7 +34,7 @@ features:
   peaks_only: false                # k strongest bins (CFEAR), or local maxima only
 deskew:
   rotation: true                   # 3-D rotation deskew with the slerped IMU attitude
-  translation: false               # the paper's future work (method tiro-trans-deskew)
+  translation: true                # the paper's future work; false = tiro-rotation-deskew
   translation_passes: 3            # with translation: re-deskew with this scan's own velocity
 tilt_filter:
   enabled: true

@@ -464,6 +464,54 @@ TEST(SubmapStore, StickyKeepsThePreviousSubmapWhileItIsCompatible) {
   EXPECT_EQ(plain.lookup(query, 0)->id, b2);
 }
 
+TEST(Deskew, TranslationLetsTheRegistrationRecoverThePoseAtTheSweepStart) {
+  // A radar at 5 m/s sweeps 200 fixed scatterers once in 0.25 s, starting at the map origin.
+  // Each scatterer is stamped when the beam passes it. Registered against the scatterers
+  // themselves, the sweep must come out at the origin: the pose is stamped at the sweep start.
+  const double v_m_s = 5.0, sweep_s = 0.25;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  std::vector<Eigen::Vector2d> world;
+  while (world.size() < 200) {
+    const Eigen::Vector2d q(50 * U(rng), 50 * U(rng));
+    if (q.norm() > 10) world.push_back(q);
+  }
+  std::vector<RadarPoint> sweep;
+  for (const auto& q : world) {
+    double t_s = 0;  // the time at which the beam's azimuth reaches q, seen from where it is then
+    for (int it = 0; it < 5; ++it) {
+      const Eigen::Vector2d rel = q - Eigen::Vector2d(v_m_s * t_s, 0);
+      double az = std::atan2(rel.y(), rel.x());
+      if (az < 0) az += 2 * std::numbers::pi;
+      t_s = sweep_s * az / (2 * std::numbers::pi);
+    }
+    const Eigen::Vector2d rel = q - Eigen::Vector2d(v_m_s * t_s, 0);
+    sweep.push_back({Eigen::Vector3d(rel.x(), rel.y(), 0), std::llround(t_s * 1e6), 1});
+  }
+  auto R_id = [](std::int64_t) { return Eigen::Matrix3d::Identity().eval(); };
+  PointIndex2D index(world);
+  IcpConfig cfg;
+  cfg.prior_term = false;
+  cfg.knn = 1;
+  Eigen::Isometry2d guess = Eigen::Isometry2d::Identity();
+  guess.translation() << 0.3, -0.2;
+  auto registered_offset_m = [&](bool translation) {
+    DeskewConfig dc;
+    dc.translation = translation;
+    const auto pts = deskew_points(sweep, R_id, Eigen::Vector3d(v_m_s, 0, 0), dc);
+    std::vector<Eigen::Vector2d> source;
+    for (const auto& p : pts) source.push_back(p.p.head<2>());
+    const auto r =
+        register_icp_2d(source, std::vector<double>(source.size(), 1.0), index, guess, cfg);
+    EXPECT_TRUE(r.success) << r.failure;
+    return r.T_target_source.translation().norm();
+  };
+  EXPECT_LT(registered_offset_m(true), 0.01);
+  // Rotation-only deskew leaves the sweep sheared by up to v * T = 1.25 m; the registration
+  // lands about half of that behind the sweep start.
+  EXPECT_GT(registered_offset_m(false), 0.3);
+}
+
 TEST(Deskew, UndoesAKnownRotationDuringASweep) {
   // The sensor yaws at 0.8 rad/s; a wall point fixed in the world is observed at 4 azimuth
   // times. After deskew all observations coincide in the frame of the earliest azimuth.

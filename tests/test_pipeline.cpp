@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <sstream>
 
 #include "test_helpers.hpp"
 #include "tiro/core/odometry.hpp"
@@ -145,6 +146,43 @@ TEST(Config, ShippedDefaultsFileMatchesTheBuiltInDefaults) {
   io::load_odometry_config(std::string(TIRO_SOURCE_DIR) + "/config/tiro.yaml", from_file);
   EXPECT_EQ(io::odometry_config_yaml(from_file),
             io::odometry_config_yaml(io::odometry_preset("tiro")));
+}
+
+TEST(Config, EachAblationChangesOnlyWhatItsNameSays) {
+  // The YAML dump lists every option once; an ablation must differ from tiro in exactly the
+  // lines its name promises (an option wired to the wrong field shows up here).
+  auto lines = [](const std::string& method) {
+    std::vector<std::string> out;
+    std::istringstream in(io::odometry_config_yaml(io::odometry_preset(method)));
+    std::string section, l;
+    while (std::getline(in, l)) {
+      if (!l.empty() && l[0] != ' ') section = l;
+      out.push_back(section + "/" + l);
+    }
+    return out;
+  };
+  auto changed = [&](const std::string& method) {
+    const auto base = lines("tiro"), other = lines(method);
+    std::vector<std::string> diff;
+    EXPECT_EQ(base.size(), other.size()) << method;
+    for (std::size_t i = 0; i < std::min(base.size(), other.size()); ++i)
+      if (base[i] != other[i]) diff.push_back(other[i]);
+    return diff;
+  };
+  EXPECT_TRUE(io::odometry_preset("tiro").deskew.translation);
+  EXPECT_EQ(changed("tiro-rotation-deskew"),
+            std::vector<std::string>{"deskew:/  translation: false"});
+  EXPECT_EQ(changed("tiro-no-deskew"), (std::vector<std::string>{"deskew:/  rotation: false",
+                                                                 "deskew:/  translation: false"}));
+  EXPECT_EQ(changed("tiro-no-tilt-filter"),
+            std::vector<std::string>{"tilt_filter:/  enabled: false"});
+  EXPECT_EQ(changed("tiro-nearest-submap").size(), 1u);
+  try {
+    io::odometry_preset("tiro-trans-deskew");
+    FAIL() << "accepted a method that no longer exists";
+  } catch (const io::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("tiro-rotation-deskew"), std::string::npos) << e.what();
+  }
 }
 
 TEST(EndToEnd, BadScanMidwayKeepsTheTrajectorySoFar) {

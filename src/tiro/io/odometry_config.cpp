@@ -3,8 +3,8 @@
 namespace tiro::io {
 
 std::vector<std::string> odometry_method_names() {
-  return {"tiro",           "tiro-no-tilt-filter", "tiro-nearest-submap",
-          "tiro-no-deskew", "tiro-trans-deskew",   "radar-only",
+  return {"tiro",           "tiro-no-tilt-filter",  "tiro-nearest-submap",
+          "tiro-no-deskew", "tiro-rotation-deskew", "radar-only",
           "gyro-prior"};
 }
 
@@ -17,8 +17,10 @@ OdometryConfig odometry_preset(const std::string& m) {
     c.submaps.tilt_proximity = false;
   } else if (m == "tiro-no-deskew") {
     c.deskew.rotation = false;
-  } else if (m == "tiro-trans-deskew") {
-    c.deskew.translation = true;
+    c.deskew.translation = false;
+  } else if (m == "tiro-rotation-deskew") {
+    // The paper's own deskew: rotation from the IMU only, translation left as future work.
+    c.deskew.translation = false;
   } else if (m == "radar-only") {
     c.imu.source = OrientationSource::kNone;
     c.tilt_filter.enabled = false;
@@ -30,6 +32,11 @@ OdometryConfig odometry_preset(const std::string& m) {
     c.icp.prior_sigma_yaw_deg = 0.3;
   } else if (m == "gyro-prior") {
     // RT&R-style: heading prior from the z-axis gyro alone; flat-world assumption otherwise.
+    // Its deskew stays rotation-only: with tiro's translational deskew it scored worse on
+    // flat red (KITTI 2-D median of seeds 1-3: 0.29 -> 0.35 %) and on the independent quarry
+    // summer (0.53 -> 0.58 %), better only in the independent ditch (0.96 -> 0.90 %), so the
+    // baseline keeps the setting that is better for it (docs/benchmark.md, session 10).
+    c.deskew.translation = false;
     c.imu.source = OrientationSource::kGyroZ;
     // The z-gyro's integral is not the world heading once the vehicle rolls or pitches (the
     // flat-world assumption of the baseline), so its yaw prior is not held to the gyro's own
