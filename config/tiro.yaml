@@ -49,6 +49,7 @@ submaps:
   on_no_submap: nearest_with_tilt_filter   # or reset_velocity (the paper's literal reading)
   fallback_radius_m: 40            # m; nearest submap for the scan that leaves r_submap (>= r_submap_m)
   sticky: true                     # keep the previous scan's submap while compatible (not in the paper)
+  fallback_prior_translation: false  # fallback across theta_tilt: heading only, translation from the prior (experimental)
 registration:
   voxel_m: 1                       # Table I, d_voxel
   knn: 4                           # Table I, k_nn

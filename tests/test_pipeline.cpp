@@ -232,6 +232,52 @@ double heading_rad(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0
 
 }  // namespace
 
+TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
+  // tiro's quarry: the vehicle crests the 27 deg ramp at about 65 s, the pitch falling to 0
+  // within a second. No submap is within theta_tilt there, so the scans register to the nearest
+  // one at another tilt, and their points (all where the tilted beam meets the terrain, which
+  // moves with the vehicle) say it hardly moved. With submaps.fallback_prior_translation those
+  // scans take the prior's translation instead. Measured: the displacement error at 80 s falls
+  // from 2.1 m to 0.6 m (seed 2).
+  auto sim_cfg = sim::make_simulator_config("quarry", "winter", 2);
+  sim_cfg.max_duration_s = 80;
+  const sim::Simulator sim(sim_cfg);
+  const auto imu = sim.imu();
+  const auto displacement_error_m = [&](bool prior_translation) {
+    OdometryConfig cfg;
+    io::set_extrinsics(cfg, sim.calibration());
+    cfg.submaps.fallback_prior_translation = prior_translation;
+    Odometry odom(cfg);
+    std::size_t next = 0;
+    std::vector<StampedPose> poses;
+    int fallbacks = 0;
+    for (std::size_t i = 0; i < sim.num_scans(); ++i) {
+      const PolarScan scan = sim.scan(i);
+      while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
+        odom.add_imu(imu[next++]);
+      const auto r = odom.add_scan(scan);
+      if (r.diag.status == ScanStatus::kRegisteredFallback) ++fallbacks;
+      if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
+    }
+    EXPECT_GT(fallbacks, 5);
+    const auto truth = [&](const StampedPose& p) {
+      return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
+    };
+    // Displacement from the first pose to the last, each in its own first pose's frame.
+    const auto& a = poses.front();
+    const auto& b = poses.back();
+    const Eigen::Vector3d d_est = a.T_world_body.linear().transpose() *
+                                  (b.T_world_body.translation() - a.T_world_body.translation());
+    const Eigen::Vector3d d_gt =
+        truth(a).linear().transpose() * (truth(b).translation() - truth(a).translation());
+    std::printf("fallback_prior_translation %d: %.0f m driven, displacement error %.2f m\n",
+                int(prior_translation), d_gt.head<2>().norm(), (d_est - d_gt).head<2>().norm());
+    return (d_est - d_gt).head<2>().norm();
+  };
+  const double off = displacement_error_m(false), on = displacement_error_m(true);
+  EXPECT_LT(on, 0.7 * off);
+}
+
 TEST(OnlineYawBias, LearnsAGyroBiasTheStaticWindowMissed) {
   // Flat red streets, with a constant extra bias on the IMU's up axis from the end of the
   // static window on: the window cannot see it, so only the online estimate can. It is three

@@ -448,6 +448,10 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
     d.ms_icp += ms_since(t);
     if (!s.icp.success) break;
   }
+  // A submap at another tilt gives the heading but not the distance (SubmapConfig).
+  if (s.icp.success && s.fallback && cfg_.submaps.fallback_prior_translation &&
+      Eigen::AngleAxisd(s.R_tilt).angle() > deg2rad(cfg_.submaps.theta_tilt_deg))
+    s.icp.T_target_source.translation() = prediction.translation();
   d.icp_iterations = s.icp.iterations;
   d.icp_correspondences = s.icp.correspondences;
   d.icp_rmse_m = s.icp.rmse_m;

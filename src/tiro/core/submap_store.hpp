@@ -36,6 +36,15 @@ struct SubmapConfig {
   /// several at one place) makes the pose jump by their misalignment. Not in the paper
   /// (false = closest every scan, its literal reading). Default true.
   bool sticky = true;
+  /// With the fallback, when the nearest submap's tilt differs from the scan's by more than
+  /// theta_tilt: take only the heading from that registration and the translation from the
+  /// prior (constant velocity, plus the accelerometer with imu.velocity_gain < 1). Why: where
+  /// the tilt changes fast (a ramp's crest or foot) every k-strongest point is a terrain
+  /// intersection that moves with the vehicle, and the registration stalls. Default false:
+  /// on 21 sessions it halved tiro's quarry (KITTI 2-D median 1.76 -> 0.86 %) but lost the
+  /// independent quarry winter (1.00 -> 1.17 %), where the velocity it carries already comes
+  /// from stalled scans (docs/benchmark.md, session 10).
+  bool fallback_prior_translation = false;
 };
 
 struct Submap {
