@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
@@ -232,50 +233,101 @@ double heading_rad(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0
 
 }  // namespace
 
-TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
-  // tiro's quarry: the vehicle crests the 27 deg ramp at about 65 s, the pitch falling to 0
-  // within a second. No submap is within theta_tilt there, so the scans register to the nearest
-  // one at another tilt, and their points (all where the tilted beam meets the terrain, which
-  // moves with the vehicle) say it hardly moved. With submaps.fallback_prior_translation those
-  // scans take the prior's translation instead. Measured: the displacement error at 80 s falls
-  // from 2.1 m to 0.6 m (seed 2).
+// Runs tiro (defaults plus `tweak`) over the first 80 s of tiro's quarry, winter, seed 2: the
+// vehicle crests the 27 deg ramp at about 65 s, the pitch falling to 0 within a second. Returns
+// the horizontal error of the displacement from the first pose to the last (each in its own first
+// pose's frame) and counts the scans of the given kinds.
+struct CrestRun {
+  double displacement_error_m = 0;
+  int fallbacks = 0, transitions = 0;
+};
+CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
   auto sim_cfg = sim::make_simulator_config("quarry", "winter", 2);
   sim_cfg.max_duration_s = 80;
   const sim::Simulator sim(sim_cfg);
   const auto imu = sim.imu();
-  const auto displacement_error_m = [&](bool prior_translation) {
-    OdometryConfig cfg;
-    io::set_extrinsics(cfg, sim.calibration());
-    cfg.submaps.fallback_prior_translation = prior_translation;
-    Odometry odom(cfg);
-    std::size_t next = 0;
-    std::vector<StampedPose> poses;
-    int fallbacks = 0;
-    for (std::size_t i = 0; i < sim.num_scans(); ++i) {
-      const PolarScan scan = sim.scan(i);
-      while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
-        odom.add_imu(imu[next++]);
-      const auto r = odom.add_scan(scan);
-      if (r.diag.status == ScanStatus::kRegisteredFallback) ++fallbacks;
-      if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
-    }
-    EXPECT_GT(fallbacks, 5);
-    const auto truth = [&](const StampedPose& p) {
-      return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
-    };
-    // Displacement from the first pose to the last, each in its own first pose's frame.
-    const auto& a = poses.front();
-    const auto& b = poses.back();
-    const Eigen::Vector3d d_est = a.T_world_body.linear().transpose() *
-                                  (b.T_world_body.translation() - a.T_world_body.translation());
-    const Eigen::Vector3d d_gt =
-        truth(a).linear().transpose() * (truth(b).translation() - truth(a).translation());
-    std::printf("fallback_prior_translation %d: %.0f m driven, displacement error %.2f m\n",
-                int(prior_translation), d_gt.head<2>().norm(), (d_est - d_gt).head<2>().norm());
-    return (d_est - d_gt).head<2>().norm();
+  OdometryConfig cfg;
+  io::set_extrinsics(cfg, sim.calibration());
+  tweak(cfg);
+  Odometry odom(cfg);
+  std::size_t next = 0;
+  std::vector<StampedPose> poses;
+  CrestRun run;
+  for (std::size_t i = 0; i < sim.num_scans(); ++i) {
+    const PolarScan scan = sim.scan(i);
+    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
+      odom.add_imu(imu[next++]);
+    const auto r = odom.add_scan(scan);
+    run.fallbacks += r.diag.status == ScanStatus::kRegisteredFallback;
+    run.transitions += r.diag.tilt_transition;
+    if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
+  }
+  const auto truth = [&](const StampedPose& p) {
+    return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
   };
-  const double off = displacement_error_m(false), on = displacement_error_m(true);
-  EXPECT_LT(on, 0.7 * off);
+  const auto& a = poses.front();
+  const auto& b = poses.back();
+  const Eigen::Vector3d d_est = a.T_world_body.linear().transpose() *
+                                (b.T_world_body.translation() - a.T_world_body.translation());
+  const Eigen::Vector3d d_gt =
+      truth(a).linear().transpose() * (truth(b).translation() - truth(a).translation());
+  run.displacement_error_m = (d_est - d_gt).head<2>().norm();
+  std::printf("%.0f m driven, displacement error %.2f m, %d fallback scans, %d in transition\n",
+              d_gt.head<2>().norm(), run.displacement_error_m, run.fallbacks, run.transitions);
+  return run;
+}
+
+TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
+  // No submap is within theta_tilt at the crest, so the scans register to the nearest one at
+  // another tilt, and their points (all where the tilted beam meets the terrain, which moves with
+  // the vehicle) say it hardly moved. With submaps.fallback_prior_translation those scans take the
+  // prior's translation instead. Measured: the displacement error at 80 s falls from 2.1 m to
+  // 0.6 m.
+  const auto off = run_over_the_crest([](OdometryConfig&) {});
+  const auto on =
+      run_over_the_crest([](OdometryConfig& c) { c.submaps.fallback_prior_translation = true; });
+  EXPECT_GT(off.fallbacks, 5);
+  EXPECT_EQ(off.transitions, 0);  // the transition guard is off by default
+  EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
+}
+
+TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
+  // imu.transition_tilt_deg: while the up axis turns by more than 3 deg per second, the
+  // translation comes from the prior and the accelerometer carries the velocity measured before
+  // the tilt began to change. Unlike the fallback option it starts with the tilt change, before
+  // the registrations that lead into the crest have already slowed the prior down.
+  const auto off = run_over_the_crest([](OdometryConfig&) {});
+  const auto on = run_over_the_crest([](OdometryConfig& c) {
+    c.imu.transition_tilt_deg = 3;
+    c.imu.transition_window_s = 1.0;
+  });
+  EXPECT_GT(on.transitions, 3);
+  EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
+}
+
+TEST(TiltTransition, NeverTriggersOnFlatGround) {
+  // Red is flat: a guard that fired there would replace good registrations by dead reckoning.
+  auto sim_cfg = sim::make_simulator_config("red", "summer", 1);
+  sim_cfg.max_duration_s = 40;
+  const sim::Simulator sim(sim_cfg);
+  const auto imu = sim.imu();
+  OdometryConfig cfg;
+  io::set_extrinsics(cfg, sim.calibration());
+  cfg.imu.transition_tilt_deg = 3;
+  cfg.imu.transition_window_s = 1.0;
+  Odometry odom(cfg);
+  std::size_t next = 0;
+  int transitions = 0, registered = 0;
+  for (std::size_t i = 0; i < sim.num_scans(); ++i) {
+    const PolarScan scan = sim.scan(i);
+    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
+      odom.add_imu(imu[next++]);
+    const auto r = odom.add_scan(scan);
+    transitions += r.diag.tilt_transition;
+    registered += r.diag.status == ScanStatus::kRegistered;
+  }
+  EXPECT_GT(registered, 80);
+  EXPECT_EQ(transitions, 0);
 }
 
 TEST(OnlineYawBias, LearnsAGyroBiasTheStaticWindowMissed) {

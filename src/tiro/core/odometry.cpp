@@ -212,7 +212,7 @@ void Odometry::integrate(const ImuSample& s) {
       madgwick_.update(w, gravity_source(w, accel_lp_), dt);
     }
     attitude_.push(s.t_us, madgwick_.orientation());
-    if (velocity_filter() && have_pose_) {
+    if ((velocity_filter() || cfg_.imu.transition_tilt_deg > 0) && have_pose_) {
       // Nothing is integrated over a gap; the scans that overlap it take the registered
       // velocity instead (update_submaps).
       const Eigen::Matrix3d R_w_imu =
@@ -296,6 +296,8 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
     return out;
   }
 
+  enter_transition(s);
+  d.tilt_transition = s.in_transition;
   predict(s);
   t = Clock::now();
   deskew(s, velocity_world_);
@@ -345,6 +347,58 @@ Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
   return (1 - f) * a->second + f * b->second;
 }
 
+// Tilt transition test (imu.transition_tilt_deg): how far the body's up axis turned over the
+// last transition_window_s. On entering a transition the registrations of that window are
+// suspect (they see terrain that moves with the vehicle), so the velocity restarts from the one
+// measured before the window, carried forward by the accelerometer. (Restarting the position
+// too was tried: on tiro's rolling quarry floor it jumped by metres.)
+void Odometry::enter_transition(ScanState& s) {
+  const ImuConfig& c = cfg_.imu;
+  const bool was_in = in_transition_;
+  in_transition_ = false;
+  if (c.transition_tilt_deg <= 0 || c.source != OrientationSource::kMadgwick || !have_pose_ ||
+      !velocity_known_ || (gaps_ > 0 && gap_end_us_ > t_prev_us_))
+    return;
+  const auto window_us = static_cast<std::int64_t>(c.transition_window_s * 1e6);
+  const Eigen::Vector3d up_now = R_world_base_imu(s.t0_us).col(2);
+  const Eigen::Vector3d up_then = R_world_base_imu(s.t0_us - window_us).col(2);
+  const double turned_rad = std::acos(std::clamp(up_now.dot(up_then), -1.0, 1.0));
+  if (turned_rad <= deg2rad(c.transition_tilt_deg)) return;
+  if (was_in) {
+    s.in_transition = in_transition_ = true;
+    return;
+  }
+  // The velocity before the onset, from registrations alone: consecutive pairs of scans outside
+  // any transition over the kLookback_s before the window (one sweep's registered velocity
+  // jitters by 0.2-0.35 m/s, so several are averaged). With the positions of transition scans in
+  // it, the accelerometer would feed on its own output on a rolling floor.
+  constexpr double kLookback_s = 1.5;
+  const std::int64_t end_us = s.t0_us - window_us;
+  const auto begin_us = end_us - static_cast<std::int64_t>(kLookback_s * 1e6);
+  Eigen::Vector3d v_sum = Eigen::Vector3d::Zero();
+  int pairs = 0;
+  std::int64_t first_us = 0, last_us = 0;
+  for (std::size_t i = 1; i < past_scans_.size(); ++i) {
+    const PastScan& p0 = past_scans_[i - 1];
+    const PastScan& p1 = past_scans_[i];
+    if (p0.t_us < begin_us || p1.t_us > end_us || p0.in_transition || p1.in_transition) continue;
+    const double dt_s = double(p1.t_us - p0.t_us) * 1e-6;
+    if (dt_s <= 0) continue;
+    // Each pair's mean velocity, brought to the end of the lookback by the accelerometer.
+    const Eigen::Vector3d half = 0.5 * (imu_dv_at(p1.t_us) - imu_dv_at(p0.t_us));
+    v_sum += (p1.p_world - p0.p_world) / dt_s + half + (imu_dv_at(end_us) - imu_dv_at(p1.t_us));
+    if (pairs++ == 0) first_us = p0.t_us;
+    last_us = p1.t_us;
+  }
+  if (pairs < 2 || double(last_us - first_us) * 1e-6 < 0.5 * kLookback_s) return;
+  const Eigen::Vector3d v_b = v_sum / pairs;
+  const double t_bp = double(t_prev_us_ - end_us) * 1e-6;
+  const Eigen::Vector3d dv = imu_dv_at(t_prev_us_) - imu_dv_at(end_us);
+  if (dv.norm() > c.velocity_max_accel_m_s2 * std::max(t_bp, 1e-3)) return;
+  velocity_world_ = v_b + dv;
+  s.in_transition = in_transition_ = true;
+}
+
 // Prior (Sec. III, last paragraphs): constant velocity for the translation, the IMU (Madgwick,
 // corrected by the registered heading) for the rotation, at the scan's earliest azimuth. With
 // the velocity filter the accelerometer's velocity change over the interval is added
@@ -353,7 +407,7 @@ void Odometry::predict(ScanState& s) const {
   s.T_pred.linear() = R_world_radar(s.t0_us);
   if (have_pose_) {
     const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
-    if (velocity_filter()) s.imu_dv = imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_);
+    if (velocity_filter() || s.in_transition) s.imu_dv = imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_);
     s.T_pred.translation() = T_world_radar_.translation() + (velocity_world_ + 0.5 * s.imu_dv) * dt;
   } else {
     // First scan: the body is at the origin.
@@ -433,7 +487,8 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
     if (pass > 0) {
       const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
       if (dt <= 0) break;
-      const Eigen::Vector2d xy = s.icp.T_target_source.translation();
+      const Eigen::Vector2d xy =
+          s.in_transition ? prediction.translation() : s.icp.T_target_source.translation();
       const Eigen::Vector3d p_world =
           s.submap->T_world_anchor *
           Eigen::Vector3d(xy.x(), xy.y(), s.T_sub_pred.translation().z());
@@ -449,8 +504,10 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
     if (!s.icp.success) break;
   }
   // A submap at another tilt gives the heading but not the distance (SubmapConfig).
-  if (s.icp.success && s.fallback && cfg_.submaps.fallback_prior_translation &&
-      Eigen::AngleAxisd(s.R_tilt).angle() > deg2rad(cfg_.submaps.theta_tilt_deg))
+  // So does a registration while the tilt changes fast (imu.transition_tilt_deg).
+  if (s.icp.success && (s.in_transition || (s.fallback && cfg_.submaps.fallback_prior_translation &&
+                                            Eigen::AngleAxisd(s.R_tilt).angle() >
+                                                deg2rad(cfg_.submaps.theta_tilt_deg))))
     s.icp.T_target_source.translation() = prediction.translation();
   d.icp_iterations = s.icp.iterations;
   d.icp_correspondences = s.icp.correspondences;
@@ -597,7 +654,9 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
       // An implausible acceleration means the attitude that removes gravity is off (after an
       // IMU gap across the foot of a ramp: 3.4 m/s^2 for seconds): the radar's velocity then.
       const bool plausible = s.imu_dv.norm() <= cfg_.imu.velocity_max_accel_m_s2 * dt;
-      if (velocity_filter() && velocity_known_ && s.imu_gap_s == 0 && plausible) {
+      if (s.in_transition && s.imu_gap_s == 0 && plausible) {
+        velocity_world_ += s.imu_dv;  // the registration's translation was the prior's
+      } else if (velocity_filter() && velocity_known_ && s.imu_gap_s == 0 && plausible) {
         const Eigen::Vector3d v_imu = velocity_world_ + s.imu_dv;
         const Eigen::Vector3d innovation = v_registered - v_imu;
         const double cap = cfg_.imu.velocity_huber_m_s;
@@ -621,8 +680,19 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   T_world_radar_ = s.T_est;
   t_prev_us_ = s.t0_us;
   have_pose_ = true;
-  // Keep the accelerometer's velocity changes from just before this scan on.
-  while (imu_dv_.size() > 2 && imu_dv_[1].first <= t_prev_us_) imu_dv_.pop_front();
+  if (!velocity_known_) in_transition_ = false;
+  // What a tilt transition looks back on: the window and the lookback before it, plus margin.
+  const auto keep_us = static_cast<std::int64_t>((cfg_.imu.transition_window_s + 2.0) * 1e6);
+  if (cfg_.imu.transition_tilt_deg > 0) {
+    past_scans_.push_back({s.t0_us, s.T_est.translation(), s.in_transition});
+    while (past_scans_.size() > 2 && past_scans_.front().t_us < t_prev_us_ - keep_us)
+      past_scans_.pop_front();
+  }
+  // Keep the accelerometer's velocity changes from just before this scan on (and over the
+  // span a tilt transition looks back).
+  const std::int64_t keep_from_us =
+      cfg_.imu.transition_tilt_deg > 0 ? t_prev_us_ - keep_us : t_prev_us_;
+  while (imu_dv_.size() > 2 && imu_dv_[1].first <= keep_from_us) imu_dv_.pop_front();
 }
 
 }  // namespace tiro

@@ -81,6 +81,20 @@ struct ImuConfig {
   /// registered velocity. A ground vehicle off-road accelerates and brakes well below it.
   /// 0.5..20.
   double velocity_max_accel_m_s2 = 2.0;
+  /// Tilt transitions (the foot or the crest of a ramp): a scan whose attitude turned its up
+  /// axis by more than this many degrees over the last transition_window_s takes its translation
+  /// from the prior and only its heading from the registration, and the accelerometer carries
+  /// the velocity through the transition from the velocity the registration had before it began.
+  /// Why: while the tilt changes, the beam sweeps over the terrain and most k-strongest points
+  /// are terrain intersections that move with the vehicle, so each registration finds less motion
+  /// than there was (independent quarry winter seed 1, foot of the 26 deg climb out: 0.2 m/s
+  /// registered for 2 s against 1.5 m/s true; the same seen on the crests). A steady ramp, however
+  /// steep, does not trigger it. Unlike imu.velocity_gain, the accelerometer is trusted only for
+  /// the seconds a transition lasts, so its bias cannot run away. 0 = off. 0..45.
+  double transition_tilt_deg = 0.0;
+  /// Span over which the tilt change of transition_tilt_deg is measured, s. Also how far back
+  /// the velocity before the transition is taken. 0.1..5.
+  double transition_window_s = 0.5;
   /// A static window whose gyro std exceeds this (rad/s) raises a warning: it was not static.
   double max_static_gyro_std_rad_s = 0.02;
   /// Rest test on the accelerometer, largest per-axis std (m/s^2). Default 0.15: about 10x the
@@ -193,6 +207,7 @@ struct ScanDiagnostics {
   double imu_gap_s = 0;  ///< IMU gap overlapping this sweep (its yaw prior was widened), s
   double heading_correction_deg = 0;  ///< registered minus predicted heading
   double heading_innovation_deg = 0;  ///< what the pairs alone say (IcpResult)
+  bool tilt_transition = false;       ///< translation from the prior: the tilt changes fast
   double yaw_bias_rad_s = 0;          ///< online gyro bias along the up axis after this scan
   int matched_submap = -1, inserted_submap = -1, submaps = 0;
   double ms_features = 0, ms_deskew = 0, ms_lookup = 0, ms_filter = 0, ms_icp = 0, ms_update = 0,
@@ -233,8 +248,10 @@ class Odometry : public OdometryMethod {
     double imu_gap_s = 0;  ///< an IMU gap overlapped this sweep: its yaw prior is widened
     /// Accelerometer velocity change since the previous scan (velocity filter only), m/s.
     Eigen::Vector3d imu_dv = Eigen::Vector3d::Zero();
+    bool in_transition = false;  ///< the tilt is changing fast (imu.transition_tilt_deg)
   };
   // The paper's steps (Sec. III, Fig. 2), in its order; add_scan calls them one after another.
+  void enter_transition(ScanState& s);
   void predict(ScanState& s) const;
   void deskew(ScanState& s, const Eigen::Vector3d& velocity_world_m_s) const;
   void find_submap(ScanState& s, ScanDiagnostics& d);
@@ -307,7 +324,16 @@ class Odometry : public OdometryMethod {
   /// reference and the rest test. Not the filtered velocity: that one is carried by the
   /// attitude, and the attitude by the compensation, a loop that ran away after an IMU gap.
   Eigen::Vector3d registered_velocity_world_ = Eigen::Vector3d::Zero();
-  bool velocity_known_ = false;    ///< velocity_world_ came from a registration, not a reset
+  bool velocity_known_ = false;  ///< velocity_world_ came from a registration, not a reset
+  /// Pose time and position of the recent scans (imu.transition_tilt_deg): the velocity a tilt
+  /// transition restarts from is measured on them.
+  struct PastScan {
+    std::int64_t t_us;
+    Eigen::Vector3d p_world;
+    bool in_transition;
+  };
+  std::deque<PastScan> past_scans_;
+  bool in_transition_ = false;
   double gravity_m_s2_ = 9.80665;  ///< |specific force| at rest (static window), else standard
   /// Along-track acceleration from successive registered velocities (odometry world frame).
   Eigen::Vector3d accel_along_track_world_ = Eigen::Vector3d::Zero();

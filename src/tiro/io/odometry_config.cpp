@@ -105,6 +105,10 @@ void validate(const OdometryConfig& c) {
       "imu.velocity_gain must be in 0.05..1");
   req(c.imu.velocity_huber_m_s >= 0 && c.imu.velocity_huber_m_s <= 10,
       "imu.velocity_huber_m_s must be in 0..10");
+  req(c.imu.transition_tilt_deg >= 0 && c.imu.transition_tilt_deg <= 45,
+      "imu.transition_tilt_deg must be in 0..45");
+  req(c.imu.transition_window_s >= 0.1 && c.imu.transition_window_s <= 5,
+      "imu.transition_window_s must be in 0.1..5");
   req(c.imu.velocity_max_accel_m_s2 >= 0.5 && c.imu.velocity_max_accel_m_s2 <= 20,
       "imu.velocity_max_accel_m_s2 must be in 0.5..20");
   req(c.imu.madgwick_beta >= 0 && c.imu.madgwick_beta <= 10, "imu.madgwick_beta must be in 0..10");

@@ -31,6 +31,8 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("accel_lowpass_s", c.imu.accel_lowpass_s);
     s.field("velocity_gain", c.imu.velocity_gain);
     s.field("velocity_huber_m_s", c.imu.velocity_huber_m_s);
+    s.field("transition_tilt_deg", c.imu.transition_tilt_deg);
+    s.field("transition_window_s", c.imu.transition_window_s);
     s.field("velocity_max_accel_m_s2", c.imu.velocity_max_accel_m_s2);
     s.field("max_static_gyro_std_rad_s", c.imu.max_static_gyro_std_rad_s);
     s.field("max_static_accel_std_m_s2", c.imu.max_static_accel_std_m_s2);
