@@ -39,7 +39,7 @@ deskew:
   translation: true                # the paper's future work; false = tiro-rotation-deskew
   translation_passes: 3            # with translation: re-deskew with this scan's own velocity
 tilt_filter:
-  enabled: true
+  enabled: false                   # the paper's filter (Eq. 1); off by default, see TiltFilterConfig; method tiro-tilt-filter
   gamma_m: 3.5                     # Table I, Cauchy scale
   tau_tilt: 0.8                    # Table I, hard weight threshold (|dd| <= 1.75 m)
   cauchy_weights: true             # false = hard threshold only, kept points weigh 1

@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-ORDER = ["tiro", "tiro-no-tilt-filter", "tiro-nearest-submap", "tiro-no-deskew", "tiro-rotation-deskew",
+ORDER = ["tiro", "tiro-tilt-filter", "tiro-nearest-submap", "tiro-no-deskew", "tiro-rotation-deskew",
          "radar-only", "gyro-prior", "cfear", "orora"]
 
 

@@ -254,6 +254,11 @@ TEST(TiltFilter, DisplacementOfAKnownPointUnderAKnownTilt) {
   EXPECT_NEAR(cauchy_weight(1.75, 3.5), 0.8, 1e-12);
   TiltFilterConfig cfg;
   std::vector<RadarPoint> pts = {{{20, 0, 0}, 0, 1}, {{40, 0, 0}, 0, 1}, {{0, 90, 0}, 0, 1}};
+  // Off by default (method tiro-tilt-filter): every point kept with weight 1.
+  const auto off = apply_tilt_filter(pts, R, cfg);
+  ASSERT_EQ(off.points.size(), 3u);
+  EXPECT_EQ(off.weights[1], 1.0);
+  cfg.enabled = true;
   const auto out = apply_tilt_filter(pts, R, cfg);
   ASSERT_EQ(out.points.size(), 2u);  // 40 m ahead rises 2.09 m > 1.75 m: dropped
   EXPECT_NEAR(out.weights[0], cauchy_weight(20 * std::sin(deg2rad(3)), 3.5), 1e-12);

@@ -175,8 +175,8 @@ TEST(Config, EachAblationChangesOnlyWhatItsNameSays) {
             std::vector<std::string>{"deskew:/  translation: false"});
   EXPECT_EQ(changed("tiro-no-deskew"), (std::vector<std::string>{"deskew:/  rotation: false",
                                                                  "deskew:/  translation: false"}));
-  EXPECT_EQ(changed("tiro-no-tilt-filter"),
-            std::vector<std::string>{"tilt_filter:/  enabled: false"});
+  EXPECT_FALSE(io::odometry_preset("tiro").tilt_filter.enabled);
+  EXPECT_EQ(changed("tiro-tilt-filter"), std::vector<std::string>{"tilt_filter:/  enabled: true"});
   EXPECT_EQ(changed("tiro-nearest-submap").size(), 1u);
   try {
     io::odometry_preset("tiro-trans-deskew");
@@ -281,8 +281,8 @@ TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   // No submap is within theta_tilt at the crest, so the scans register to the nearest one at
   // another tilt, and their points (all where the tilted beam meets the terrain, which moves with
   // the vehicle) say it hardly moved. With submaps.fallback_prior_translation those scans take the
-  // prior's translation instead. Measured: the displacement error at 80 s falls from 2.1 m to
-  // 0.6 m.
+  // prior's translation instead. Measured: the displacement error at 80 s falls from 1.71 m to
+  // 0.25 m (2.06 m to 0.61 m while the tilt filter was on by default).
   const auto off = run_over_the_crest([](OdometryConfig&) {});
   const auto on =
       run_over_the_crest([](OdometryConfig& c) { c.submaps.fallback_prior_translation = true; });
@@ -295,7 +295,8 @@ TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
   // imu.transition_tilt_deg: while the up axis turns by more than 3 deg per second, the
   // translation comes from the prior and the accelerometer carries the velocity measured before
   // the tilt began to change. Unlike the fallback option it starts with the tilt change, before
-  // the registrations that lead into the crest have already slowed the prior down.
+  // the registrations that lead into the crest have already slowed the prior down. Measured:
+  // 1.71 m -> 0.67 m.
   const auto off = run_over_the_crest([](OdometryConfig&) {});
   const auto on = run_over_the_crest([](OdometryConfig& c) {
     c.imu.transition_tilt_deg = 3;

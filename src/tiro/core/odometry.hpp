@@ -90,7 +90,12 @@ struct ImuConfig {
   /// than there was (independent quarry winter seed 1, foot of the 26 deg climb out: 0.2 m/s
   /// registered for 2 s against 1.5 m/s true; the same seen on the crests). A steady ramp, however
   /// steep, does not trigger it. Unlike imu.velocity_gain, the accelerometer is trusted only for
-  /// the seconds a transition lasts, so its bias cannot run away. 0 = off. 0..45.
+  /// the seconds a transition lasts, so its bias cannot run away. Default 0 (off): with 3 deg
+  /// over 1 s it gave the best quarries of both worlds (KITTI 2-D medians: tiro's 1.45 -> 0.83 %,
+  /// independent winter 0.94 -> 0.69 %, summer 0.97 -> 0.60 %) but lost in the independent
+  /// ditch s1 (0.67 -> 1.20 %) and on orange winter s3, where Madgwick's pitch lags a fast
+  /// pitch change by ~0.8 deg and leaks gravity into the carried velocity (docs/benchmark.md,
+  /// session 11). 0..45.
   double transition_tilt_deg = 0.0;
   /// Span over which the tilt change of transition_tilt_deg is measured, s. Also how far back
   /// the velocity before the transition is taken. 0.1..5.
@@ -170,9 +175,10 @@ enum class NoSubmapPolicy {
   /// loses one sweep of motion (~0.3 m at 1.3 m/s), which adds up where the tilt keeps changing.
   kResetVelocity,
   /// The scan is registered against the NEAREST submap within fallback_radius_m whatever its
-  /// tilt, with the tilt filter removing the points whose height differs (which is what the
-  /// filter is for), from the constant-velocity prior; it then starts a new submap at its own
-  /// tilt (or distance). Falls back to kResetVelocity when no submap is that close at all.
+  /// tilt, from the constant-velocity prior, with the tilt filter (when enabled: it is off by
+  /// default, TiltFilterConfig) removing the points whose height differs; it then starts a new
+  /// submap at its own tilt (or distance). Falls back to kResetVelocity when no submap is that
+  /// close at all.
   kNearestWithTiltFilter,
 };
 

@@ -10,7 +10,15 @@
 namespace tiro {
 
 struct TiltFilterConfig {
-  bool enabled = true;
+  /// Default false: the paper's filter, evaluated on both simulators, costs accuracy. Without it
+  /// KITTI 2-D is better or equal on every kind checked (median over seeds): independent ditch
+  /// 1.22 -> 0.67 % (seed 1), quarries about a fifth better, tiro's quarry 1.76 -> 1.45 %,
+  /// orange 0.75 -> 0.70 %, flat runs unchanged (docs/benchmark.md, session 11). Why: under a
+  /// relative tilt its Cauchy weight falls with range, so the registration leans on the near
+  /// points, and near a ramp those are terrain intersections that move with the vehicle; and
+  /// within theta_tilt (the tilt-proximity search) the hard threshold drops hardly a point.
+  /// Method `tiro-tilt-filter` switches it on; the paper itself did not ablate it.
+  bool enabled = false;
   /// Cauchy scale, metres. Default 3.5 (Table I); >0. Larger tolerates more vertical offset.
   double gamma_m = 3.5;
   /// Hard weight threshold. Default 0.8 (Table I) in (0, 1]; with gamma 3.5 keeps |dd| <= 1.75 m.

@@ -3,7 +3,7 @@
 namespace tiro::io {
 
 std::vector<std::string> odometry_method_names() {
-  return {"tiro",           "tiro-no-tilt-filter",  "tiro-nearest-submap",
+  return {"tiro",           "tiro-tilt-filter",     "tiro-nearest-submap",
           "tiro-no-deskew", "tiro-rotation-deskew", "radar-only",
           "gyro-prior"};
 }
@@ -11,8 +11,9 @@ std::vector<std::string> odometry_method_names() {
 OdometryConfig odometry_preset(const std::string& m) {
   OdometryConfig c;
   if (m == "tiro") return c;
-  if (m == "tiro-no-tilt-filter") {
-    c.tilt_filter.enabled = false;
+  if (m == "tiro-tilt-filter") {
+    // The paper's tilt filter (Eq. 1, Table I), off in tiro's defaults (TiltFilterConfig).
+    c.tilt_filter.enabled = true;
   } else if (m == "tiro-nearest-submap") {
     c.submaps.tilt_proximity = false;
   } else if (m == "tiro-no-deskew") {
