@@ -97,9 +97,10 @@ struct ImuConfig {
   /// pitch change by ~0.8 deg and leaks gravity into the carried velocity (docs/benchmark.md,
   /// session 11). 0..45.
   double transition_tilt_deg = 0.0;
-  /// Span over which the tilt change of transition_tilt_deg is measured, s. Also how far back
-  /// the velocity before the transition is taken. 0.1..5.
-  double transition_window_s = 0.5;
+  /// Span over which the tilt change of transition_tilt_deg is measured, s; the velocity the
+  /// transition restarts from is measured over the 1.5 s before it. Default 1 (the value
+  /// measured with 3 deg). 0.1..5.
+  double transition_window_s = 1.0;
   /// A static window whose gyro std exceeds this (rad/s) raises a warning: it was not static.
   double max_static_gyro_std_rad_s = 0.02;
   /// Rest test on the accelerometer, largest per-axis std (m/s^2). Default 0.15: about 10x the
@@ -252,7 +253,8 @@ class Odometry : public OdometryMethod {
     IcpResult icp;
     Eigen::Isometry3d T_est = Eigen::Isometry3d::Identity();  ///< estimated T_world_radar(t0)
     double imu_gap_s = 0;  ///< an IMU gap overlapped this sweep: its yaw prior is widened
-    /// Accelerometer velocity change since the previous scan (velocity filter only), m/s.
+    /// Accelerometer velocity change since the previous scan (velocity filter or tilt
+    /// transition only), m/s.
     Eigen::Vector3d imu_dv = Eigen::Vector3d::Zero();
     bool in_transition = false;  ///< the tilt is changing fast (imu.transition_tilt_deg)
   };
