@@ -233,6 +233,22 @@ double heading_rad(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0
 
 }  // namespace
 
+// Streams every scan of `sim` (with the IMU up to the end of each sweep) into tiro configured by
+// `cfg` plus the simulator's extrinsics, and hands each result to `on_scan`.
+void stream_sim(const sim::Simulator& sim, OdometryConfig cfg,
+                const std::function<void(const ScanResult&)>& on_scan) {
+  const auto imu = sim.imu();
+  io::set_extrinsics(cfg, sim.calibration());
+  Odometry odom(cfg);
+  std::size_t next = 0;
+  for (std::size_t i = 0; i < sim.num_scans(); ++i) {
+    const PolarScan scan = sim.scan(i);
+    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
+      odom.add_imu(imu[next++]);
+    on_scan(odom.add_scan(scan));
+  }
+}
+
 // Runs tiro (defaults plus `tweak`) over the first 80 s of tiro's quarry, winter, seed 2: the
 // vehicle crests the 27 deg ramp at about 65 s, the pitch falling to 0 within a second. Returns
 // the horizontal error of the displacement from the first pose to the last (each in its own first
@@ -245,23 +261,15 @@ CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
   auto sim_cfg = sim::make_simulator_config("quarry", "winter", 2);
   sim_cfg.max_duration_s = 80;
   const sim::Simulator sim(sim_cfg);
-  const auto imu = sim.imu();
   OdometryConfig cfg;
-  io::set_extrinsics(cfg, sim.calibration());
   tweak(cfg);
-  Odometry odom(cfg);
-  std::size_t next = 0;
   std::vector<StampedPose> poses;
   CrestRun run;
-  for (std::size_t i = 0; i < sim.num_scans(); ++i) {
-    const PolarScan scan = sim.scan(i);
-    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
-      odom.add_imu(imu[next++]);
-    const auto r = odom.add_scan(scan);
+  stream_sim(sim, cfg, [&](const ScanResult& r) {
     run.fallbacks += r.diag.status == ScanStatus::kRegisteredFallback;
     run.transitions += r.diag.tilt_transition;
     if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
-  }
+  });
   const auto truth = [&](const StampedPose& p) {
     return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
   };
@@ -311,22 +319,14 @@ TEST(TiltTransition, NeverTriggersOnFlatGround) {
   auto sim_cfg = sim::make_simulator_config("red", "summer", 1);
   sim_cfg.max_duration_s = 40;
   const sim::Simulator sim(sim_cfg);
-  const auto imu = sim.imu();
   OdometryConfig cfg;
-  io::set_extrinsics(cfg, sim.calibration());
   cfg.imu.transition_tilt_deg = 3;
   cfg.imu.transition_window_s = 1.0;
-  Odometry odom(cfg);
-  std::size_t next = 0;
   int transitions = 0, registered = 0;
-  for (std::size_t i = 0; i < sim.num_scans(); ++i) {
-    const PolarScan scan = sim.scan(i);
-    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
-      odom.add_imu(imu[next++]);
-    const auto r = odom.add_scan(scan);
+  stream_sim(sim, cfg, [&](const ScanResult& r) {
     transitions += r.diag.tilt_transition;
     registered += r.diag.status == ScanStatus::kRegistered;
-  }
+  });
   EXPECT_GT(registered, 80);
   EXPECT_EQ(transitions, 0);
 }

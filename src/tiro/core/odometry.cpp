@@ -212,7 +212,7 @@ void Odometry::integrate(const ImuSample& s) {
       madgwick_.update(w, gravity_source(w, accel_lp_), dt);
     }
     attitude_.push(s.t_us, madgwick_.orientation());
-    if ((velocity_filter() || cfg_.imu.transition_tilt_deg > 0) && have_pose_) {
+    if ((velocity_filter() || transition_guard()) && have_pose_) {
       // Nothing is integrated over a gap; the scans that overlap it take the registered
       // velocity instead (update_submaps).
       const Eigen::Matrix3d R_w_imu =
@@ -336,6 +336,10 @@ bool Odometry::velocity_filter() const {
   return cfg_.imu.velocity_gain < 1.0 && cfg_.imu.source == OrientationSource::kMadgwick;
 }
 
+bool Odometry::transition_guard() const {
+  return cfg_.imu.transition_tilt_deg > 0 && cfg_.imu.source == OrientationSource::kMadgwick;
+}
+
 Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
   if (imu_dv_.empty() || t_us <= imu_dv_.front().first)
     return imu_dv_.empty() ? imu_dv_sum_ : imu_dv_.front().second;
@@ -356,8 +360,8 @@ void Odometry::enter_transition(ScanState& s) {
   const ImuConfig& c = cfg_.imu;
   const bool was_in = in_transition_;
   in_transition_ = false;
-  if (c.transition_tilt_deg <= 0 || c.source != OrientationSource::kMadgwick || !have_pose_ ||
-      !velocity_known_ || (gaps_ > 0 && gap_end_us_ > t_prev_us_))
+  if (!transition_guard() || !have_pose_ || !velocity_known_ ||
+      (gaps_ > 0 && gap_end_us_ > t_prev_us_))
     return;
   const auto window_us = static_cast<std::int64_t>(c.transition_window_s * 1e6);
   const Eigen::Vector3d up_now = R_world_base_imu(s.t0_us).col(2);
@@ -683,15 +687,14 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   if (!velocity_known_) in_transition_ = false;
   // What a tilt transition looks back on: the window and the lookback before it, plus margin.
   const auto keep_us = static_cast<std::int64_t>((cfg_.imu.transition_window_s + 2.0) * 1e6);
-  if (cfg_.imu.transition_tilt_deg > 0) {
+  if (transition_guard()) {
     past_scans_.push_back({s.t0_us, s.T_est.translation(), s.in_transition});
     while (past_scans_.size() > 2 && past_scans_.front().t_us < t_prev_us_ - keep_us)
       past_scans_.pop_front();
   }
   // Keep the accelerometer's velocity changes from just before this scan on (and over the
   // span a tilt transition looks back).
-  const std::int64_t keep_from_us =
-      cfg_.imu.transition_tilt_deg > 0 ? t_prev_us_ - keep_us : t_prev_us_;
+  const std::int64_t keep_from_us = transition_guard() ? t_prev_us_ - keep_us : t_prev_us_;
   while (imu_dv_.size() > 2 && imu_dv_[1].first <= keep_from_us) imu_dv_.pop_front();
 }
 

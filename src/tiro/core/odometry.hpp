@@ -281,6 +281,7 @@ class Odometry : public OdometryMethod {
   void integrate(const ImuSample& s);
   void update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us);
   bool velocity_filter() const;
+  bool transition_guard() const;  ///< imu.transition_tilt_deg is on (Madgwick only)
   Eigen::Vector3d imu_dv_at(std::int64_t t_us) const;  ///< imu_dv_ interpolated at t_us
   Eigen::Vector3d gravity_source(const Eigen::Vector3d& gyro_rad_s,
                                  const Eigen::Vector3d& accel_m_s2) const;
