@@ -74,16 +74,10 @@ PolarScan scan_from_arrays(const U8Image& image, const I64Array& azimuth_t_us,
   s.range_resolution_m = range_resolution_m;
   s.range_offset_m = range_offset_m;
   s.encoder_per_rev = encoder_per_rev;
-  s.azimuth_rad.resize(rows);
-  for (std::size_t a = 0; a < rows; ++a) {
-    if (s.encoder[a] >= encoder_per_rev)
-      throw py::value_error("encoder count " + std::to_string(s.encoder[a]) + " at row " +
-                            std::to_string(a) + " is not below encoder_per_rev");
-    if (a > 0 && s.azimuth_t_us[a] <= s.azimuth_t_us[a - 1])
-      throw py::value_error("azimuth_t_us must strictly increase (row " + std::to_string(a) + ")");
-    // The readers' formula, so a scan passed from Python equals one read by the CLI.
-    s.azimuth_rad[a] = encoder_to_azimuth_rad(s.encoder[a], encoder_per_rev);
-  }
+  if (const std::string problem = azimuth_rows_problem(s); !problem.empty())
+    throw py::value_error("azimuth_t_us / encoder: " + problem);
+  // The readers' formula, so a scan passed from Python equals one read by the CLI.
+  set_azimuths_from_encoder(s);
   s.t_us = t_us ? *t_us : s.azimuth_t_us.front();
   return s;
 }

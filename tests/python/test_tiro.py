@@ -91,6 +91,14 @@ def test_bad_input_raises_clear_errors(session, tmp_path):
     odom = tiro.Odometry("radar-only")
     with pytest.raises(ValueError, match="one entry per image row"):
         odom.add_scan(np.zeros((10, 20), np.uint8), np.arange(9), np.arange(10))
+    # The readers' row checks: a repeated azimuth time, an encoder count past one revolution.
+    stamps = np.arange(10) * 625
+    stamps[4] = stamps[3]
+    with pytest.raises(ValueError, match="row 4: azimuth timestamp .* unsorted or duplicate"):
+        odom.add_scan(np.zeros((10, 20), np.uint8), stamps, np.arange(10))
+    with pytest.raises(ValueError, match="row 2: encoder count 5600 >= 5600"):
+        odom.add_scan(np.zeros((10, 20), np.uint8), np.arange(10) * 625, np.array(
+            [0, 14, 5600, 42, 56, 70, 84, 98, 112, 126]))
 
 
 def test_example_notebook_runs(session, tmp_path):

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace tiro {
@@ -37,6 +38,14 @@ struct PolarScan {
 inline double encoder_to_azimuth_rad(int encoder, int encoder_per_rev) {
   return encoder * (2.0 * 3.14159265358979323846 / encoder_per_rev);
 }
+
+/// The first thing wrong with a scan's rows, or "" when nothing is: one timestamp and one encoder
+/// count per row, every count below encoder_per_rev, timestamps strictly increasing. The readers
+/// and the Python binding report it with the file or argument the scan came from.
+std::string azimuth_rows_problem(const PolarScan& scan);
+
+/// azimuth_rad from the encoder counts (encoder_to_azimuth_rad), one per row.
+void set_azimuths_from_encoder(PolarScan& scan);
 
 /// One IMU measurement in the IMU's own frame.
 struct ImuSample {

@@ -44,16 +44,11 @@ BScanMessage decode_bscan_cdr(const std::vector<std::uint8_t>& payload, const st
   s.encoder = std::move(encoders);
   s.row_flag.assign(height, 0);
   s.azimuth_t_us.resize(height);
-  s.azimuth_rad.resize(height);
-  for (std::size_t a = 0; a < height; ++a) {
+  for (std::size_t a = 0; a < height; ++a)
     s.azimuth_t_us[a] = static_cast<std::int64_t>(m.timestamps_ns[a] / 1000);
-    if (a > 0 && m.timestamps_ns[a] <= m.timestamps_ns[a - 1])
-      throw InputError(name, "azimuth " + std::to_string(a) +
-                                 ": timestamp not after the previous one (unsorted or duplicate)");
-    if (s.encoder[a] >= layout.encoder_per_rev)
-      throw InputError(name, "azimuth " + std::to_string(a) + ": encoder count out of range");
-    s.azimuth_rad[a] = encoder_to_azimuth_rad(s.encoder[a], layout.encoder_per_rev);
-  }
+  if (const std::string problem = azimuth_rows_problem(s); !problem.empty())
+    throw InputError(name, problem);
+  set_azimuths_from_encoder(s);
   if (height == 0) throw InputError(name, "message has no azimuths");
   s.t_us = s.azimuth_t_us[0];
   return m;

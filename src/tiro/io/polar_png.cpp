@@ -43,7 +43,6 @@ PolarScan polar_scan_from_image(GrayImage img, const PolarLayout& layout, const 
   scan.encoder_per_rev = layout.encoder_per_rev;
   scan.azimuth_t_us.resize(rows);
   scan.encoder.resize(rows);
-  scan.azimuth_rad.resize(rows);
   scan.row_flag.resize(rows);
   const int zero_bins =
       layout.zero_below_m > 0
@@ -55,24 +54,15 @@ PolarScan polar_scan_from_image(GrayImage img, const PolarLayout& layout, const 
     const std::uint8_t* r = &img.pixels[a * img.width];
     std::uint64_t t = 0;
     std::memcpy(&t, r, 8);  // little-endian host (x86-64, aarch64)
-    std::uint16_t enc = 0;
-    std::memcpy(&enc, r + 8, 2);
     if (t > static_cast<std::uint64_t>(INT64_MAX))
       throw InputError(name, "row " + std::to_string(a) + ": timestamp out of range");
     scan.azimuth_t_us[a] = static_cast<std::int64_t>(t);
-    if (enc >= layout.encoder_per_rev)
-      throw InputError(name, "row " + std::to_string(a) + ": encoder count " + std::to_string(enc) +
-                                 " >= " + std::to_string(layout.encoder_per_rev) +
-                                 " per revolution");
-    if (a > 0 && scan.azimuth_t_us[a] <= scan.azimuth_t_us[a - 1])
-      throw InputError(name, "row " + std::to_string(a) + ": azimuth timestamp " +
-                                 std::to_string(t) + " is not after the previous row's (" +
-                                 std::to_string(scan.azimuth_t_us[a - 1]) +
-                                 "): unsorted or duplicate");
-    scan.encoder[a] = enc;
-    scan.azimuth_rad[a] = encoder_to_azimuth_rad(enc, layout.encoder_per_rev);
+    std::memcpy(&scan.encoder[a], r + 8, 2);
     scan.row_flag[a] = r[10];
   }
+  if (const std::string problem = azimuth_rows_problem(scan); !problem.empty())
+    throw InputError(name, problem);
+  set_azimuths_from_encoder(scan);
   // Intensities are the image without the 11 header bytes of each row: compact in place
   // (row a moves left by 11 * (a + 1) bytes, so earlier rows are never overwritten early).
   for (std::size_t a = 0; a < rows; ++a) {
