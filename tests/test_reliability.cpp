@@ -79,13 +79,7 @@ class FaultySource : public io::SequenceSource {
 const sim::Simulator& quarry() {
   static const sim::Simulator s([] {
     auto c = sim::make_simulator_config("quarry", "winter", 3);
-    const auto path = sim::make_path(c.scenario);
-    const auto truth = sim::simulate_vehicle(c.scenario, path, sim::make_world(c.scenario, path));
-    double driven_m = 0;
-    for (std::size_t k = 1; k < truth.t_s.size() && driven_m < 125; ++k) {
-      driven_m += (truth.position[k] - truth.position[k - 1]).head<2>().norm();
-      c.max_duration_s = truth.t_s[k];
-    }
+    c.max_distance_m = 125;
     return c;
   }());
   return s;

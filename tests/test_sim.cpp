@@ -207,6 +207,26 @@ TEST(SimDeterminism, SameSeedSameOutputDifferentSeedDifferentOutput) {
   EXPECT_GT(offsets.size(), 3u);
 }
 
+// A run cut by distance ends where the vehicle has driven that far, whatever its speed, and the
+// cut is the same as cutting the full run at that time.
+TEST(SimDuration, MaxDistanceCutsTheRunWhereTheVehicleHasDrivenThatFar) {
+  auto c = make_simulator_config("red", "summer", 2);
+  c.max_duration_s = 60;
+  const Simulator by_time(c);
+  c.max_distance_m = 40;
+  const Simulator by_distance(c);
+  const auto& gt = by_distance.truth();
+  double driven_m = 0;
+  for (std::size_t k = 1; k < gt.t_s.size(); ++k)
+    driven_m += (gt.position[k] - gt.position[k - 1]).head<2>().norm();
+  EXPECT_GE(driven_m, 40.0);
+  EXPECT_LT(driven_m, 40.1);  // one 200 Hz step at most past the mark
+  ASSERT_LT(gt.duration_s(), by_time.truth().duration_s());
+  EXPECT_LT(by_distance.num_scans(), by_time.num_scans());
+  const double t_end = gt.duration_s();
+  EXPECT_LT((gt.at(t_end).translation() - by_time.truth().at(t_end).translation()).norm(), 1e-9);
+}
+
 struct TiltStats {
   double max_pitch = 0, max_roll = 0, max_dpitch = 0, max_droll = 0;
 };

@@ -103,6 +103,7 @@ void visit_simulator_config(SimulatorConfig& c, V& v) {
     i.field("accel_turn_on_bias_std_m_s2", c.imu.accel_turn_on_bias_std_m_s2);
   });
   v.field("max_duration_s", c.max_duration_s);
+  v.field("max_distance_m", c.max_distance_m);
 }
 
 /// Defaults of the named scenario, then the user's YAML (if any) on top.

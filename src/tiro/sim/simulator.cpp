@@ -37,8 +37,20 @@ Simulator::Simulator(SimulatorConfig cfg) : cfg_(std::move(cfg)) {
   path_ = make_path(cfg_.scenario);
   world_ = make_world(cfg_.scenario, path_);
   gt_ = simulate_vehicle(cfg_.scenario, path_, world_, cfg_.imu_rate_hz);
-  if (cfg_.max_duration_s > 0 && gt_.duration_s() > cfg_.max_duration_s) {
-    const std::size_t keep = std::size_t(cfg_.max_duration_s * gt_.rate_hz) + 1;
+  std::size_t keep = gt_.t_s.size();
+  if (cfg_.max_duration_s > 0 && gt_.duration_s() > cfg_.max_duration_s)
+    keep = std::size_t(cfg_.max_duration_s * gt_.rate_hz) + 1;
+  if (cfg_.max_distance_m > 0) {
+    double driven_m = 0;
+    for (std::size_t k = 1; k < keep; ++k) {
+      driven_m += (gt_.position[k] - gt_.position[k - 1]).head<2>().norm();
+      if (driven_m >= cfg_.max_distance_m) {
+        keep = k + 1;
+        break;
+      }
+    }
+  }
+  if (keep < gt_.t_s.size()) {
     gt_.t_s.resize(keep);
     gt_.position.resize(keep);
     gt_.orientation.resize(keep);

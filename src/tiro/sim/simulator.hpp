@@ -20,6 +20,9 @@ struct SimulatorConfig {
   double imu_rate_hz = 200;
   std::int64_t start_time_us = 1736000000000000LL;  ///< unix time of t = 0 (a January 2025 day)
   double max_duration_s = 0;  ///< 0 = the whole path; otherwise stop after this time
+  /// 0 = the whole path; otherwise stop once the vehicle has driven this far (horizontally), so
+  /// that a cut run has its 100 m scoring segments whatever speed the simulated driver chose.
+  double max_distance_m = 0;
 };
 
 /// The simulated vehicle's extrinsics, shaped like FoMo's tree: base_link -> robosense (yaw 180),
