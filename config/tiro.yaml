@@ -5,7 +5,7 @@
 imu:
   orientation_source: madgwick     # madgwick | gyro_z (RT&R-style) | none (radar only)
   static_window_s: 10              # gyro bias = mean gyro over this initial window
-  madgwick_beta: 0.01              # rad/s; not given by the paper (see ImuConfig)
+  madgwick_beta: 0.002             # rad/s; not given by the paper (see ImuConfig)
   compensate_acceleration: true    # vehicle acceleration (from gyro + registered velocity) out of the gravity reference
   accel_lowpass_s: 0.1             # s, accelerometer low-pass against chassis vibration
   accel_window_s: 1                # s, window of registered positions for the along-track acceleration

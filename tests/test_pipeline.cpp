@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "test_helpers.hpp"
+#include "tiro/core/geometry.hpp"
 #include "tiro/core/odometry.hpp"
 #include "tiro/io/error.hpp"
 #include "tiro/io/odometry_config.hpp"
@@ -255,6 +256,7 @@ void stream_sim(const sim::Simulator& sim, OdometryConfig cfg,
 // pose's frame) and counts the scans of the given kinds.
 struct CrestRun {
   double displacement_error_m = 0;
+  double tilt_error_rms_deg = 0, tilt_error_max_deg = 0;  ///< roll and pitch vs truth
   int fallbacks = 0, transitions = 0;
 };
 CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
@@ -280,8 +282,21 @@ CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
   const Eigen::Vector3d d_gt =
       truth(a).linear().transpose() * (truth(b).translation() - truth(a).translation());
   run.displacement_error_m = (d_est - d_gt).head<2>().norm();
-  std::printf("%.0f m driven, displacement error %.2f m, %d fallback scans, %d in transition\n",
-              d_gt.head<2>().norm(), run.displacement_error_m, run.fallbacks, run.transitions);
+  double sum_sq = 0;
+  for (const auto& p : poses) {
+    // Roll and pitch do not depend on the yaw of either world frame.
+    const Eigen::Vector2d d =
+        (roll_pitch_yaw(p.T_world_body.linear()) - roll_pitch_yaw(truth(p).linear())).head<2>();
+    const double e_deg = rad2deg(d.norm());
+    sum_sq += e_deg * e_deg;
+    run.tilt_error_max_deg = std::max(run.tilt_error_max_deg, e_deg);
+  }
+  run.tilt_error_rms_deg = std::sqrt(sum_sq / double(poses.size()));
+  std::printf(
+      "%.0f m driven, displacement error %.2f m, %d fallback scans, %d in transition, "
+      "tilt error %.2f deg rms, %.2f deg max\n",
+      d_gt.head<2>().norm(), run.displacement_error_m, run.fallbacks, run.transitions,
+      run.tilt_error_rms_deg, run.tilt_error_max_deg);
   return run;
 }
 
@@ -290,7 +305,8 @@ TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   // another tilt, and their points (all where the tilted beam meets the terrain, which moves with
   // the vehicle) say it hardly moved. With submaps.fallback_prior_translation those scans take the
   // prior's translation instead. Measured: the displacement error at 80 s falls from 1.71 m to
-  // 0.25 m (2.06 m to 0.61 m while the tilt filter was on by default).
+  // 0.71 m with the default Madgwick gain (1.71 m to 0.25 m with 0.01, 2.06 m to 0.61 m while
+  // the tilt filter was on by default).
   const auto off = run_over_the_crest([](OdometryConfig&) {});
   const auto on =
       run_over_the_crest([](OdometryConfig& c) { c.submaps.fallback_prior_translation = true; });
@@ -304,7 +320,7 @@ TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
   // translation comes from the prior and the accelerometer carries the velocity measured before
   // the tilt began to change. Unlike the fallback option it starts with the tilt change, before
   // the registrations that lead into the crest have already slowed the prior down. Measured:
-  // 1.71 m -> 0.67 m.
+  // 1.56 m -> 0.37 m (1.71 m -> 0.67 m with session 11's Madgwick gain of 0.01).
   const auto off = run_over_the_crest([](OdometryConfig&) {});
   const auto on = run_over_the_crest([](OdometryConfig& c) {
     c.imu.transition_tilt_deg = 3;
@@ -312,6 +328,18 @@ TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
   });
   EXPECT_GT(on.transitions, 3);
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
+}
+
+TEST(Attitude, FollowsTheTruthOverARampWithTheDefaultGain) {
+  // imu.madgwick_beta: the accelerometer's pull on roll and pitch. Over the ramp and its crest the
+  // vehicle's own acceleration is only partly removed from the gravity reference (the along-track
+  // part comes from registered speeds a second old), so a large gain turns it into tilt error,
+  // while the bias-corrected gyro alone drifts far less. Measured here: beta 0.01 gives 0.84 deg
+  // rms (3.3 deg at worst), the default 0.002 gives 0.27 deg (0.8 deg at worst).
+  const auto old_gain = run_over_the_crest([](OdometryConfig& c) { c.imu.madgwick_beta = 0.01; });
+  const auto with_default = run_over_the_crest([](OdometryConfig&) {});
+  EXPECT_LT(with_default.tilt_error_rms_deg, 0.8 * old_gain.tilt_error_rms_deg);
+  EXPECT_LT(with_default.tilt_error_max_deg, 1.0);
 }
 
 TEST(TiltTransition, NeverTriggersOnFlatGround) {

@@ -29,10 +29,15 @@ struct ImuConfig {
   /// Initial static window for the gyro bias and the initial roll/pitch, seconds. Default 10
   /// (paper). 0 disables bias estimation (start from the first sample's accelerometer).
   double static_window_s = 10.0;
-  /// Madgwick gain, rad/s. Not given by the paper. Default 0.01: after bias removal the VN-100
-  /// gyro drifts far less than 0.01 rad/s, while a larger gain lets vehicle accelerations
-  /// (braking, centripetal ~0.5 m/s^2 = 3 deg of false tilt) leak into roll/pitch. Range 0..0.5.
-  double madgwick_beta = 0.01;
+  /// Madgwick gain, rad/s: how fast the accelerometer may pull roll and pitch. Not given by the
+  /// paper. Default 0.002. Whatever of the vehicle's own acceleration is left in the gravity
+  /// reference (the along-track part comes from registered speeds up to a second old) pulls the
+  /// attitude at up to this rate, while the bias-corrected gyro drifts far less: FoMo's VN-100
+  /// Allan deviation gives a bias instability of 1.1e-5 rad/s and a rate random walk of
+  /// 1.2e-6 rad/s/sqrt(s), 5e-5 rad/s after 30 min. Session 12 measured the roll/pitch error
+  /// against the truth: 0.01 -> 0.002 took the pitch std from 0.33 to 0.15 deg on tiro's orange
+  /// and from 0.37 to 0.10 deg in the independent ditch (docs/benchmark.md). Range 0..0.5.
+  double madgwick_beta = 0.002;
   /// Remove the vehicle's own acceleration from the accelerometer before Madgwick takes it as
   /// the gravity direction: the centripetal part (gyro x the radar-odometry velocity, in the
   /// IMU frame) and the along-track part (change of the registered speed between scans).
