@@ -304,14 +304,17 @@ TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   // No submap is within theta_tilt at the crest, so the scans register to the nearest one at
   // another tilt, and their points (all where the tilted beam meets the terrain, which moves with
   // the vehicle) say it hardly moved. With submaps.fallback_prior_translation those scans take the
-  // prior's translation instead. Measured: the displacement error at 80 s falls from 1.71 m to
-  // 0.71 m with the default Madgwick gain (1.71 m to 0.25 m with 0.01, 2.06 m to 0.61 m while
-  // the tilt filter was on by default).
-  const auto off = run_over_the_crest([](OdometryConfig&) {});
-  const auto on =
-      run_over_the_crest([](OdometryConfig& c) { c.submaps.fallback_prior_translation = true; });
+  // prior's translation instead. Measured, with the transition guard off: the displacement
+  // error at 80 s falls from 1.56 m to 0.71 m (1.71 m to 0.25 m with session 11's Madgwick gain
+  // of 0.01, 2.06 m to 0.61 m while the tilt filter was on by default).
+  const auto no_guard = [](OdometryConfig& c) { c.imu.transition_tilt_deg = 0; };
+  const auto off = run_over_the_crest(no_guard);
+  const auto on = run_over_the_crest([&](OdometryConfig& c) {
+    no_guard(c);
+    c.submaps.fallback_prior_translation = true;
+  });
   EXPECT_GT(off.fallbacks, 5);
-  EXPECT_EQ(off.transitions, 0);  // the transition guard is off by default
+  EXPECT_EQ(off.transitions, 0);
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
 }
 
@@ -321,11 +324,12 @@ TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
   // the tilt began to change. Unlike the fallback option it starts with the tilt change, before
   // the registrations that lead into the crest have already slowed the prior down. Measured:
   // 1.56 m -> 0.37 m (1.71 m -> 0.67 m with session 11's Madgwick gain of 0.01).
-  const auto off = run_over_the_crest([](OdometryConfig&) {});
+  const auto off = run_over_the_crest([](OdometryConfig& c) { c.imu.transition_tilt_deg = 0; });
   const auto on = run_over_the_crest([](OdometryConfig& c) {
     c.imu.transition_tilt_deg = 3;
     c.imu.transition_window_s = 1.0;
   });
+  EXPECT_EQ(off.transitions, 0);
   EXPECT_GT(on.transitions, 3);
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
 }
@@ -335,7 +339,7 @@ TEST(Attitude, FollowsTheTruthOverARampWithTheDefaultGain) {
   // vehicle's own acceleration is only partly removed from the gravity reference (the along-track
   // part comes from registered speeds a second old), so a large gain turns it into tilt error,
   // while the bias-corrected gyro alone drifts far less. Measured here: beta 0.01 gives 0.84 deg
-  // rms (3.3 deg at worst), the default 0.002 gives 0.27 deg (0.8 deg at worst).
+  // rms (3.3 deg at worst), the default 0.002 gives 0.27 deg (0.8 deg).
   const auto old_gain = run_over_the_crest([](OdometryConfig& c) { c.imu.madgwick_beta = 0.01; });
   const auto with_default = run_over_the_crest([](OdometryConfig&) {});
   EXPECT_LT(with_default.tilt_error_rms_deg, 0.8 * old_gain.tilt_error_rms_deg);

@@ -95,12 +95,13 @@ struct ImuConfig {
   /// than there was (independent quarry winter seed 1, foot of the 26 deg climb out: 0.2 m/s
   /// registered for 2 s against 1.5 m/s true; the same seen on the crests). A steady ramp, however
   /// steep, does not trigger it. Unlike imu.velocity_gain, the accelerometer is trusted only for
-  /// the seconds a transition lasts, so its bias cannot run away. Default 0 (off): with 3 deg
-  /// over 1 s it gave the best quarries of both worlds (KITTI 2-D medians: tiro's 1.45 -> 0.83 %,
-  /// independent winter 0.94 -> 0.69 %, summer 0.97 -> 0.60 %) but lost in the independent
-  /// ditch s1 (0.67 -> 1.20 %) and on orange winter s3, where Madgwick's pitch lags a fast
-  /// pitch change by ~0.8 deg and leaks gravity into the carried velocity (docs/benchmark.md,
-  /// session 11). 0..45.
+  /// the seconds a transition lasts, so its bias cannot run away. Default 0 (off). With the
+  /// Madgwick gain of 0.002 and 3 deg over 1 s the mean KITTI 2-D error over 2-3 seeds per kind
+  /// is better or equal on every kind of the independent world (ditch 1.01 -> 0.86 %, quarry
+  /// winter 0.92 -> 0.73 %) and on tiro's quarry, but single seeds swing both ways by up to 2x,
+  /// and after a 2 s IMU gap in a turn (the extrapolated attitude looks like a tilt change) or a
+  /// start while moving it makes a run far worse (tests Reliability.TwoSecondImuGap...: 3.46 ->
+  /// 10.3 %, ...StartsWhileMoving...: 1.31 -> 4.31 %); docs/benchmark.md, session 12. 0..45.
   double transition_tilt_deg = 0.0;
   /// Span over which the tilt change of transition_tilt_deg is measured, s; the velocity the
   /// transition restarts from is measured over the 1.5 s before it. Default 1 (the value
