@@ -34,9 +34,9 @@ struct ImuConfig {
   /// reference (the along-track part comes from registered speeds up to a second old) pulls the
   /// attitude at up to this rate, while the bias-corrected gyro drifts far less: FoMo's VN-100
   /// Allan deviation gives a bias instability of 1.1e-5 rad/s and a rate random walk of
-  /// 1.2e-6 rad/s/sqrt(s), 5e-5 rad/s after 30 min. Session 12 measured the roll/pitch error
+  /// 1.05e-6 rad/s/sqrt(s), 4.4e-5 rad/s after 30 min. Session 12 measured the roll/pitch error
   /// against the truth: 0.01 -> 0.002 took the pitch std from 0.33 to 0.15 deg on tiro's orange
-  /// and from 0.37 to 0.10 deg in the independent ditch (docs/benchmark.md). Range 0..0.5.
+  /// and from 0.36 to 0.11 deg in the independent ditch (docs/benchmark.md). Range 0..0.5.
   double madgwick_beta = 0.002;
   /// Remove the vehicle's own acceleration from the accelerometer before Madgwick takes it as
   /// the gravity direction: the centripetal part (gyro x the radar-odometry velocity, in the
