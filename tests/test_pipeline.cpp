@@ -1,12 +1,14 @@
 // End to end: simulated quarry through the whole pipeline, determinism, configuration errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <random>
 #include <sstream>
 
 #include "test_helpers.hpp"
@@ -332,6 +334,97 @@ TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
   EXPECT_EQ(off.transitions, 0);
   EXPECT_GT(on.transitions, 3);
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
+}
+
+// IMU-only streams for the attitude tests: 200 Hz samples of a body at rest whose gyro reads
+// bias_rad_s, tilted by the quaternion tilt(t_s), the first moving_s seconds shaken (so that
+// the start is taken for a drive), and no samples in [gap_from_s, gap_to_s).
+struct ImuStream {
+  Eigen::Vector3d bias_rad_s = Eigen::Vector3d::Zero();
+  std::function<Eigen::Quaterniond(double)> tilt = [](double) {
+    return Eigen::Quaterniond::Identity();
+  };
+  double moving_s = 0, gap_from_s = -1, gap_to_s = -1;
+};
+
+void feed_imu(Odometry& odom, const ImuStream& st, double from_s, double to_s) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> shake(0.0, 0.6);
+  for (std::int64_t t_us = std::llround(from_s * 1e6); t_us < std::llround(to_s * 1e6);
+       t_us += 5000) {
+    const double t_s = t_us * 1e-6;
+    if (t_s >= st.gap_from_s && t_s < st.gap_to_s) continue;
+    ImuSample s;
+    s.t_us = t_us;
+    // The tilt's rate, from a central difference: what a gyro on the tilting body reads.
+    const Eigen::Quaterniond dq = st.tilt(t_s - 0.0025).conjugate() * st.tilt(t_s + 0.0025);
+    const Eigen::AngleAxisd aa(dq);
+    s.gyro_rad_s = aa.axis() * aa.angle() / 0.005 + st.bias_rad_s;
+    s.accel_m_s2 = st.tilt(t_s).conjugate() * Eigen::Vector3d(0, 0, 9.81);
+    if (t_s < st.moving_s) s.accel_m_s2 += Eigen::Vector3d(shake(rng), shake(rng), shake(rng));
+    odom.add_imu(s);
+  }
+}
+
+double tilt_error_deg(const Odometry& odom, const Eigen::Quaterniond& truth) {
+  const Eigen::Vector3d up_est = odom.imu_attitude().conjugate() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_true = truth.conjugate() * Eigen::Vector3d::UnitZ();
+  return std::acos(std::clamp(up_est.dot(up_true), -1.0, 1.0)) * 180 / std::numbers::pi;
+}
+
+TEST(Attitude, MovingStartLearnsTheTiltPartOfTheGyroBias) {
+  // A bias of 2 and 1.5 times the VN-100 turn-on std on the horizontal axes: more than
+  // Madgwick's bounded correction can hold; the integral term learns the excess.
+  ImuStream st;
+  st.bias_rad_s = Eigen::Vector3d(0.004, -0.003, 0.001);
+  st.moving_s = 1.5;
+  const auto run = [&](double gain) {
+    OdometryConfig cfg;
+    cfg.imu.unknown_bias_gain = gain;
+    Odometry odom(cfg);
+    feed_imu(odom, st, 0, 300);
+    return std::pair{odom.gyro_bias(), tilt_error_deg(odom, Eigen::Quaterniond::Identity())};
+  };
+  const auto [learned, err_deg] = run(OdometryConfig{}.imu.unknown_bias_gain);
+  const auto [none, err_none_deg] = run(0);
+  std::printf("tilt error after 300 s: %.2f deg learning the bias (%.4f, %.4f), %.2f deg without\n",
+              err_deg, learned.x(), learned.y(), err_none_deg);
+  // Madgwick's own correction holds up to 2 beta rad/s (its gain acts on the quaternion's
+  // rate, half the angular rate), so the learned part need only bring the rest under that.
+  const double residual = (st.bias_rad_s - learned).head<2>().norm();
+  EXPECT_LT(residual, 2 * OdometryConfig{}.imu.madgwick_beta);
+  EXPECT_GT(learned.head<2>().dot(st.bias_rad_s.head<2>()), 0.0);
+  EXPECT_LT(err_deg, 0.5);
+  EXPECT_EQ(none.head<2>().norm(), 0.0);
+  EXPECT_GT(err_none_deg, 5.0);  // 0.005 rad/s against a 0.002 rad/s gain: it runs away
+}
+
+TEST(Attitude, RecoversFromATiltChangeHiddenInAnImuGap) {
+  // Level until 20 s, then 15 deg of pitch over 1.5 s inside a 2 s gap: the bridge (the mean of
+  // the rates either side, both 0) misses all of it.
+  ImuStream st;
+  st.tilt = [](double t_s) {
+    const double f = std::clamp((t_s - 20.2) / 1.5, 0.0, 1.0);
+    return Eigen::Quaterniond(
+        Eigen::AngleAxisd(f * 15 * std::numbers::pi / 180, Eigen::Vector3d::UnitY()));
+  };
+  st.gap_from_s = 20;
+  st.gap_to_s = 22;
+  const Eigen::Quaterniond truth = st.tilt(30);
+  const auto run = [&](double recovery_beta) {
+    OdometryConfig cfg;
+    cfg.imu.recovery_beta = recovery_beta;
+    Odometry odom(cfg);
+    feed_imu(odom, st, 0, 27);
+    EXPECT_FALSE(odom.warnings().empty());
+    return tilt_error_deg(odom, truth);
+  };
+  const double recovered = run(OdometryConfig{}.imu.recovery_beta);
+  const double bridged = run(0);
+  std::printf("tilt error 5 s after the gap: %.2f deg with the recovery, %.2f deg without\n",
+              recovered, bridged);
+  EXPECT_LT(recovered, 1.0);
+  EXPECT_GT(bridged, 13.0);
 }
 
 TEST(Attitude, FollowsTheTruthOverARampWithTheDefaultGain) {

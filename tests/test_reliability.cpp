@@ -304,7 +304,7 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   const auto clean = run(quarry(), "gap_clean");
   const auto imu = quarry().imu();
   const std::int64_t t_start = imu.front().t_us;
-  // A 2 s gap 40 s in (driving on the plateau): the bound, 1.5x the clean run.
+  // A 2 s gap 40 s in (on the 27 deg descent): the bound, 1.5x the clean run.
   FaultySource src(quarry());
   src.keep_imu = [&](std::int64_t t) {
     return t < t_start + 40'000'000 || t > t_start + 42'000'000;
@@ -317,10 +317,13 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   EXPECT_LE(t_err_2d(gap), 1.5 * t_err_2d(clean));
 
   // The hardest case: the gap where the vehicle turns hardest (largest mean |rate| over 2 s
-  // between 20 s and 80 s). Before the acceleration-compensated, low-passed attitude: 4.14 %
-  // against 2.69 % clean, 5.08 % without the widened yaw prior; with it 4.86 % against 2.67 %
-  // clean (1.82x) and 4.95 % without the widening (on one 90 s run these swing by a third
-  // between variants of the attitude filter). Asserted: no divergence (within 2.5x clean).
+  // between 20 s and 80 s; it is the foot of the descent, 43.9-45.9 s, where the pitch goes
+  // from 26 to 0 deg). The bridge misses the pitch-up: 20 deg of pitch and 10 of roll error
+  // after it. With madgwick_beta 0.002 and no recovery that error stayed for minutes (3.46 %
+  // against 1.72 % clean); with imu.recovery_beta it is gone within 4 s (2.86 %). Earlier,
+  // before the acceleration-compensated, low-passed attitude: 4.14 % against 2.69 % clean
+  // (on one 90 s run these swing by a third between variants of the attitude filter).
+  // Asserted: no divergence (within 2.5x clean).
   std::int64_t gap_from = 0;
   double best = -1;
   for (std::size_t i = 0; i < imu.size(); i += 20) {

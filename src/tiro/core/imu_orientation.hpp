@@ -21,6 +21,9 @@ class MadgwickFilter {
   void update(const Eigen::Vector3d& gyro_rad_s, const Eigen::Vector3d& accel, double dt_s);
   const Eigen::Quaterniond& orientation() const { return q_; }
   void set_orientation(const Eigen::Quaterniond& q) { q_ = q; }
+  /// The accelerometer's pull, rad/s: the gain may change between updates.
+  void set_beta(double beta) { beta_ = beta; }
+  double beta() const { return beta_; }
 
  private:
   double beta_;

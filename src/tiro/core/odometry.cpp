@@ -108,6 +108,7 @@ void Odometry::look_for_rest(const ImuSample& s) {
   if (est.gyro_std_rad_s <= cfg_.imu.max_static_gyro_std_rad_s / 4 &&
       est.accel_std_m_s2 <= cfg_.imu.max_static_accel_std_m_s2 / 2) {
     bias_ = est.gyro_bias_rad_s;
+    tilt_bias_.setZero();
     // The rest period measured the whole bias; the turn-rate term is not a bias and stays.
     start_yaw_bias_filter(static_bias_variance(span_s), /*keep_rate_term=*/true);
     bias_pending_ = false;
@@ -175,7 +176,7 @@ void Odometry::integrate(const ImuSample& s) {
   const std::int64_t prev_us = last_imu_us_;
   last_imu_us_ = s.t_us;
   if (bias_pending_) look_for_rest(s);
-  const Eigen::Vector3d w = s.gyro_rad_s - bias_ - yaw_bias_rad_s_ * up_imu_;
+  const Eigen::Vector3d w = s.gyro_rad_s - bias_ - tilt_bias_ - yaw_bias_rad_s_ * up_imu_;
   const bool gap = dt > cfg_.imu.max_gap_s && nominal_imu_dt_s_ > 0;
   if (gap) {
     if (++gaps_ <= 5) {
@@ -188,6 +189,11 @@ void Odometry::integrate(const ImuSample& s) {
     }
     gap_start_us_ = prev_us;
     gap_end_us_ = s.t_us;
+    recovery_end_us_ = s.t_us + static_cast<std::int64_t>(cfg_.imu.recovery_s * 1e6);
+    // The recovery test waits until the low-pass has settled on the samples after the gap.
+    recovery_check_us_ = s.t_us + static_cast<std::int64_t>(3 * cfg_.imu.accel_lowpass_s * 1e6);
+    recovery_armed_ = true;
+    recovering_ = false;
   } else {
     nominal_imu_dt_s_ = dt;
   }
@@ -203,13 +209,14 @@ void Odometry::integrate(const ImuSample& s) {
     accel_lp_ += (dt / (tau_s + dt)) * (s.accel_m_s2 - accel_lp_);
   }
   if (cfg_.imu.source == OrientationSource::kMadgwick) {
+    const Eigen::Vector3d a_ref = gravity_source(w_step, accel_lp_);
+    madgwick_.set_beta(madgwick_gain(s.t_us, dt, a_ref));
     if (gap) {
       // Nominal steps over the gap, so the first-order quaternion step stays accurate.
       const int steps = int(std::ceil(dt / nominal_imu_dt_s_));
-      const Eigen::Vector3d a_ref = gravity_source(w_step, accel_lp_);
       for (int k = 0; k < steps; ++k) madgwick_.update(w_step, a_ref, dt / steps);
     } else {
-      madgwick_.update(w, gravity_source(w, accel_lp_), dt);
+      madgwick_.update(w, a_ref, dt);
     }
     attitude_.push(s.t_us, madgwick_.orientation());
     if ((velocity_filter() || transition_guard()) && have_pose_) {
@@ -340,6 +347,45 @@ bool Odometry::transition_guard() const {
   return cfg_.imu.transition_tilt_deg > 0 && cfg_.imu.source == OrientationSource::kMadgwick;
 }
 
+// imu.madgwick_beta, and the tilt part of an unknown gyro bias (imu.unknown_bias_gain). After an
+// IMU gap, one test once the low-pass has settled: if the accelerometer then disagrees with the
+// bridged attitude by more than imu.recovery_tilt_deg, imu.recovery_beta until the disagreement,
+// averaged over kRecoveryAverage_s, is under a third of that. Not a standing test, and not the
+// instantaneous disagreement: on a rolling quarry floor the compensated accelerometer is off
+// the true attitude by up to 5 deg for a second at a time, and a gain that answers it follows
+// it (exiting on one agreeing sample left 2.5 deg of pitch error).
+double Odometry::madgwick_gain(std::int64_t t_us, double dt_s, const Eigen::Vector3d& gravity_imu) {
+  constexpr double kRecoveryAverage_s = 1.0;
+  const ImuConfig& c = cfg_.imu;
+  double beta = c.madgwick_beta;
+  const Eigen::Vector3d up_imu = madgwick_.orientation().conjugate() * Eigen::Vector3d::UnitZ();
+  if (bias_pending_ && gravity_imu.norm() > 0 && dt_s <= c.max_gap_s) {
+    // An unremoved bias b turns the estimated up away from gravity: up x g grows along the
+    // part of b across gravity. Only the error beyond kHeldTilt_deg is learned: Madgwick itself
+    // holds a bias up to 2 beta, and a smaller error is mostly unmodelled acceleration.
+    constexpr double kHeldTilt_deg = 3.0;
+    const Eigen::Vector3d e = up_imu.cross(gravity_imu.normalized());
+    const double e_rad = e.norm(), held_rad = deg2rad(kHeldTilt_deg);
+    if (e_rad > held_rad) tilt_bias_ += c.unknown_bias_gain * (1 - held_rad / e_rad) * e * dt_s;
+  }
+  if (t_us >= recovery_end_us_ || gravity_imu.norm() == 0) {
+    recovering_ = recovery_armed_ = false;
+    return beta;
+  }
+  if (!recovering_ && !(recovery_armed_ && t_us >= recovery_check_us_)) return beta;
+  // Small-angle disagreement, rad, in the IMU frame.
+  const Eigen::Vector3d disagree = up_imu.cross(gravity_imu.normalized());
+  if (recovery_armed_) {
+    recovery_armed_ = false;
+    recovering_ = rad2deg(disagree.norm()) > c.recovery_tilt_deg;
+    disagree_avg_ = disagree;
+  } else {
+    disagree_avg_ += (dt_s / (kRecoveryAverage_s + dt_s)) * (disagree - disagree_avg_);
+    if (rad2deg(disagree_avg_.norm()) < c.recovery_tilt_deg / 3) recovering_ = false;
+  }
+  return recovering_ ? std::max(beta, c.recovery_beta) : beta;
+}
+
 Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
   if (imu_dv_.empty() || t_us <= imu_dv_.front().first)
     return imu_dv_.empty() ? imu_dv_sum_ : imu_dv_.front().second;
@@ -360,10 +406,17 @@ void Odometry::enter_transition(ScanState& s) {
   const ImuConfig& c = cfg_.imu;
   const bool was_in = in_transition_;
   in_transition_ = false;
-  if (!transition_guard() || !have_pose_ || !velocity_known_ ||
-      (gaps_ > 0 && gap_end_us_ > t_prev_us_))
+  // Only with an attitude that can carry the velocity: not while it recovers from an IMU gap
+  // (imu.recovery_beta; it turns fast without the vehicle tilting), and not while the gyro
+  // bias is unknown (a moving start before its first rest: 2 deg of roll error left the guard
+  // at 4.77 % KITTI 2-D on the moving-start reliability run, 0.79 % without it).
+  if (!transition_guard() || !have_pose_ || !velocity_known_ || recovering_ || bias_pending_)
     return;
   const auto window_us = static_cast<std::int64_t>(c.transition_window_s * 1e6);
+  // An IMU gap in the window makes its tilt change a bridged guess (in a turn it looks like a
+  // transition); the velocity before the window is measured after the gap (below).
+  const std::int64_t after_gap_us = gaps_ > 0 ? gap_end_us_ : 0;
+  if (after_gap_us > s.t0_us - window_us) return;
   const Eigen::Vector3d up_now = R_world_base_imu(s.t0_us).col(2);
   const Eigen::Vector3d up_then = R_world_base_imu(s.t0_us - window_us).col(2);
   const double turned_rad = std::acos(std::clamp(up_now.dot(up_then), -1.0, 1.0));
@@ -375,10 +428,12 @@ void Odometry::enter_transition(ScanState& s) {
   // The velocity before the onset, from registrations alone: consecutive pairs of scans outside
   // any transition over the kLookback_s before the window (one sweep's registered velocity
   // jitters by 0.2-0.35 m/s, so several are averaged). With the positions of transition scans in
-  // it, the accelerometer would feed on its own output on a rolling floor.
+  // it, the accelerometer would feed on its own output on a rolling floor. Nothing is
+  // integrated over an IMU gap, so no pair before one can be brought forward.
   constexpr double kLookback_s = 1.5;
   const std::int64_t end_us = s.t0_us - window_us;
-  const auto begin_us = end_us - static_cast<std::int64_t>(kLookback_s * 1e6);
+  const auto begin_us =
+      std::max(end_us - static_cast<std::int64_t>(kLookback_s * 1e6), after_gap_us);
   Eigen::Vector3d v_sum = Eigen::Vector3d::Zero();
   int pairs = 0;
   std::int64_t first_us = 0, last_us = 0;

@@ -38,6 +38,37 @@ struct ImuConfig {
   /// against the truth: 0.01 -> 0.002 took the pitch std from 0.33 to 0.15 deg on tiro's orange
   /// and from 0.36 to 0.11 deg in the independent ditch (docs/benchmark.md). Range 0..0.5.
   double madgwick_beta = 0.002;
+  /// Madgwick gain while the attitude recovers from an IMU gap, rad/s. A gap is bridged by
+  /// extrapolating the rates on either side; over the foot of the 26 deg ramp of tiro's winter
+  /// quarry a 2 s gap left 20 deg of pitch and 10 deg of roll, which madgwick_beta
+  /// (0.11 deg/s) takes minutes to remove. Default 0.1 (5.7 deg/s). 0 turns it off. 0..1.
+  double recovery_beta = 0.1;
+  /// Seconds after a gap during which the recovery can start (and the transition guard,
+  /// transition_tilt_deg, stands aside). Default 10. 0..120.
+  double recovery_s = 10.0;
+  /// The recovery gain applies when, once the accelerometer's low-pass has settled after the
+  /// gap (3 accel_lowpass_s), its gravity direction (compensated as Madgwick takes it)
+  /// disagrees with the bridged attitude by more than this, deg; it lasts until they agree
+  /// within a third of it, averaged over 1 s. One test per gap, not a standing one: where the
+  /// bridge was good, a high gain only follows the vehicle acceleration the compensation missed (a
+  /// gap on the ramp of the same quarry left 0.2 deg; a blind 10 s recovery then gave 4-6 deg of
+  /// pitch error at the ramp's foot). Default 3. 0.5..45.
+  double recovery_tilt_deg = 3.0;
+  /// While the gyro bias is unknown (a moving start, before the first rest period), the part
+  /// of it that would tilt the attitude without bound is learned from the accelerometer: an
+  /// integral term on the angle between the attitude's up and the gravity reference beyond
+  /// 3 deg (Mahony's complementary filter with a dead zone), bias rate = this x angle, rad/s per
+  /// s per rad. Why: Madgwick's correction is bounded (it holds a bias up to 2 madgwick_beta,
+  /// 0.004 rad/s), and a VN-100's turn-on bias is about 0.002 rad/s per axis (tiro's simulator
+  /// draws it with that std), so one moving start in seven has more across gravity, and its tilt
+  /// error grows by the excess for as long as the drive lasts (test
+  /// Attitude.MovingStartLearnsTheTiltPartOfTheGyroBias: 18.6 deg after 300 s without it, 0 with
+  /// it). The dead zone: below 3 deg the error is mostly vehicle acceleration the compensation
+  /// missed, and learning from it made the moving start of tiro's winter quarry seed 3 worse
+  /// (a 1 deg dead zone: KITTI 3-D 1.94 -> 3.06 %; with 3 deg 1.88 %). Default 0.001: past the
+  /// dead zone, 1 deg more error learns 0.001 rad/s in a minute. The up-axis part is not
+  /// observable this way. 0 = off. 0..0.1.
+  double unknown_bias_gain = 0.001;
   /// Remove the vehicle's own acceleration from the accelerometer before Madgwick takes it as
   /// the gravity direction: the centripetal part (gyro x the radar-odometry velocity, in the
   /// IMU frame) and the along-track part (change of the registered speed between scans).
@@ -96,12 +127,15 @@ struct ImuConfig {
   /// registered for 2 s against 1.5 m/s true; the same seen on the crests). A steady ramp, however
   /// steep, does not trigger it. Unlike imu.velocity_gain, the accelerometer is trusted only for
   /// the seconds a transition lasts, so its bias cannot run away. Default 0 (off). With the
-  /// Madgwick gain of 0.002 and 3 deg over 1 s the mean KITTI 2-D error over 2-3 seeds per kind
-  /// is better or equal on every kind of the independent world (ditch 1.01 -> 0.86 %, quarry
-  /// winter 0.92 -> 0.73 %) and on tiro's quarry, but single seeds swing both ways by up to 2x,
-  /// and after a 2 s IMU gap in a turn (the extrapolated attitude looks like a tilt change) or a
-  /// start while moving it makes a run far worse (tests Reliability.TwoSecondImuGap...: 3.46 ->
-  /// 10.3 %, ...StartsWhileMoving...: 1.31 -> 4.31 %); docs/benchmark.md, session 12. 0..45.
+  /// Madgwick gain of 0.002 and 3 deg over 1 s, the KITTI 2-D medians over 3-4 seeds per kind
+  /// (session 13) lead the gyro prior on both independent quarries (summer 0.81 -> 0.50 %,
+  /// winter 0.84 -> 0.65 %) and level it on tiro's quarry (1.17 -> 1.02 %), but lose the
+  /// independent ditch (0.84 -> 1.19 %): in its trench the registration does not stall and the
+  /// carried velocity is the worse of the two. It stands aside while the gyro bias is unknown and
+  /// while the attitude recovers from an IMU gap, and measures its velocity after the gap; even
+  /// so, after a 2 s gap at a ramp's foot a run ends far worse with it (test
+  /// Reliability.TwoSecondImuGap...: 2.86 -> 8.97 %, cause not found); docs/benchmark.md,
+  /// sessions 12-13. 0..45.
   double transition_tilt_deg = 0.0;
   /// Span over which the tilt change of transition_tilt_deg is measured, s; the velocity the
   /// transition restarts from is measured over the 1.5 s before it. Default 1 (the value
@@ -241,8 +275,12 @@ class Odometry : public OdometryMethod {
   /// Non-fatal conditions (e.g. a static window that moved). The library never prints.
   const std::vector<std::string>& warnings() const override { return warnings_; }
   bool imu_ready() const { return imu_ready_; }
-  /// Gyro bias in use: the static window's (or rest period's) plus the online up-axis estimate.
-  Eigen::Vector3d gyro_bias() const { return bias_ + yaw_bias_rad_s_ * up_imu_; }
+  /// Gyro bias in use: the static window's (or rest period's), the tilt part learned while it
+  /// is unknown (imu.unknown_bias_gain) and the online up-axis estimate.
+  Eigen::Vector3d gyro_bias() const { return bias_ + tilt_bias_ + yaw_bias_rad_s_ * up_imu_; }
+  /// The IMU's orientation from the attitude filter (z up, before the registration's heading
+  /// corrections), as of the latest IMU sample.
+  Eigen::Quaterniond imu_attitude() const { return madgwick_.orientation(); }
 
  private:
   /// What the steps of one scan share, in the order the steps fill it in.
@@ -288,6 +326,8 @@ class Odometry : public OdometryMethod {
   void update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us);
   bool velocity_filter() const;
   bool transition_guard() const;  ///< imu.transition_tilt_deg is on (Madgwick only)
+  /// The Madgwick gain for the sample at t_us (recovery, bias floor); updates recovering_.
+  double madgwick_gain(std::int64_t t_us, double dt_s, const Eigen::Vector3d& gravity_imu);
   Eigen::Vector3d imu_dv_at(std::int64_t t_us) const;  ///< imu_dv_ interpolated at t_us
   Eigen::Vector3d gravity_source(const Eigen::Vector3d& gyro_rad_s,
                                  const Eigen::Vector3d& accel_m_s2) const;
@@ -302,6 +342,8 @@ class Odometry : public OdometryMethod {
   bool imu_ready_ = false;
   std::vector<ImuSample> startup_;
   Eigen::Vector3d bias_ = Eigen::Vector3d::Zero();
+  /// Tilt part of the gyro bias learned while bias_ is unknown (imu.unknown_bias_gain), IMU frame.
+  Eigen::Vector3d tilt_bias_ = Eigen::Vector3d::Zero();
   /// Online bias along up_imu_ (imu.online_yaw_bias), on top of bias_; the turn-rate term of its
   /// measurement model (not applied); their covariance.
   double yaw_bias_rad_s_ = 0;
@@ -318,6 +360,12 @@ class Odometry : public OdometryMethod {
   double nominal_imu_dt_s_ = 0;                     ///< last regular sample spacing
   std::int64_t gap_start_us_ = 0, gap_end_us_ = 0;  ///< the latest IMU gap
   int gaps_ = 0;
+  /// End of the window after an IMU gap in which the attitude may recover (imu.recovery_s).
+  std::int64_t recovery_end_us_ = 0;
+  std::int64_t recovery_check_us_ = 0;  ///< when the attitude is tested after the gap
+  bool recovery_armed_ = false;         ///< that test is still to come
+  bool recovering_ = false;             ///< the recovery gain is on
+  Eigen::Vector3d disagree_avg_ = Eigen::Vector3d::Zero();  ///< accelerometer vs attitude, rad
   // Moving start: the gyro bias comes from the first later rest period.
   bool bias_pending_ = false;
   bool moving_checked_ = false;
