@@ -260,6 +260,7 @@ struct CrestRun {
   double displacement_error_m = 0;
   double tilt_error_rms_deg = 0, tilt_error_max_deg = 0;  ///< roll and pitch vs truth
   int fallbacks = 0, transitions = 0;
+  double longest_transition_s = 0;  ///< first to last scan of the longest run of them
 };
 CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
   auto sim_cfg = sim::make_simulator_config("quarry", "winter", 2);
@@ -269,9 +270,16 @@ CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
   tweak(cfg);
   std::vector<StampedPose> poses;
   CrestRun run;
+  double transition_from_s = -1;
   stream_sim(sim, cfg, [&](const ScanResult& r) {
     run.fallbacks += r.diag.status == ScanStatus::kRegisteredFallback;
     run.transitions += r.diag.tilt_transition;
+    if (!r.diag.tilt_transition) {
+      transition_from_s = -1;
+    } else {
+      if (transition_from_s < 0) transition_from_s = r.pose.t_s;
+      run.longest_transition_s = std::max(run.longest_transition_s, r.pose.t_s - transition_from_s);
+    }
     if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
   });
   const auto truth = [&](const StampedPose& p) {
@@ -296,9 +304,9 @@ CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
   run.tilt_error_rms_deg = std::sqrt(sum_sq / double(poses.size()));
   std::printf(
       "%.0f m driven, displacement error %.2f m, %d fallback scans, %d in transition, "
-      "tilt error %.2f deg rms, %.2f deg max\n",
+      "longest %.2f s, tilt error %.2f deg rms, %.2f deg max\n",
       d_gt.head<2>().norm(), run.displacement_error_m, run.fallbacks, run.transitions,
-      run.tilt_error_rms_deg, run.tilt_error_max_deg);
+      run.longest_transition_s, run.tilt_error_rms_deg, run.tilt_error_max_deg);
   return run;
 }
 
@@ -334,6 +342,26 @@ TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
   EXPECT_EQ(off.transitions, 0);
   EXPECT_GT(on.transitions, 3);
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
+}
+
+TEST(TiltTransition, CarriesTheVelocityForAtMostTransitionMaxSeconds) {
+  // imu.transition_max_s ends a transition that goes on (a trench whose pitch swings +26 ->
+  // -32 -> 0 deg kept the guard on for 5.5 s in the independent ditch s4, and the carried
+  // velocity fell 0.6-0.9 m/s behind as the vehicle sped up), and the guard then waits for a
+  // steady tilt before it can engage again.
+  const auto guard = [](double max_s) {
+    return [max_s](OdometryConfig& c) {
+      c.imu.transition_tilt_deg = 3;
+      c.imu.transition_window_s = 1.0;
+      c.imu.transition_max_s = max_s;
+    };
+  };
+  const auto unlimited = run_over_the_crest(guard(0));
+  const auto capped = run_over_the_crest(guard(0.5));
+  EXPECT_GT(unlimited.longest_transition_s, 1.0);
+  // One sweep past the limit at most: the scan that finds it exceeded is the first not carried.
+  EXPECT_LE(capped.longest_transition_s, 0.5 + 0.3);
+  EXPECT_LT(capped.transitions, unlimited.transitions);
 }
 
 // IMU-only streams for the attitude tests: 200 Hz samples of a body at rest whose gyro reads

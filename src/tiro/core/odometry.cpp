@@ -420,11 +420,22 @@ void Odometry::enter_transition(ScanState& s) {
   const Eigen::Vector3d up_now = R_world_base_imu(s.t0_us).col(2);
   const Eigen::Vector3d up_then = R_world_base_imu(s.t0_us - window_us).col(2);
   const double turned_rad = std::acos(std::clamp(up_now.dot(up_then), -1.0, 1.0));
-  if (turned_rad <= deg2rad(c.transition_tilt_deg)) return;
+  if (turned_rad <= deg2rad(c.transition_tilt_deg)) {
+    carry_expired_ = false;
+    return;
+  }
   if (was_in) {
+    // imu.transition_max_s: the registration takes over, and the guard does not re-enter
+    // until the tilt has steadied (a re-entry would restart from the transition's own scans).
+    const double carried_s = double(s.t0_us - transition_start_us_) * 1e-6;
+    if (c.transition_max_s > 0 && carried_s > c.transition_max_s) {
+      carry_expired_ = true;
+      return;
+    }
     s.in_transition = in_transition_ = true;
     return;
   }
+  if (carry_expired_) return;
   // The velocity before the onset, from registrations alone: consecutive pairs of scans outside
   // any transition over the kLookback_s before the window (one sweep's registered velocity
   // jitters by 0.2-0.35 m/s, so several are averaged). With the positions of transition scans in
@@ -455,6 +466,7 @@ void Odometry::enter_transition(ScanState& s) {
   const Eigen::Vector3d dv = imu_dv_at(t_prev_us_) - imu_dv_at(end_us);
   if (dv.norm() > c.velocity_max_accel_m_s2 * std::max(t_bp, 1e-3)) return;
   velocity_world_ = v_b + dv;
+  transition_start_us_ = s.t0_us;
   s.in_transition = in_transition_ = true;
 }
 

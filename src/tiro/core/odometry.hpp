@@ -127,20 +127,31 @@ struct ImuConfig {
   /// registered for 2 s against 1.5 m/s true; the same seen on the crests). A steady ramp, however
   /// steep, does not trigger it. Unlike imu.velocity_gain, the accelerometer is trusted only for
   /// the seconds a transition lasts, so its bias cannot run away. Default 0 (off). With the
-  /// Madgwick gain of 0.002 and 3 deg over 1 s, the KITTI 2-D medians over 3-4 seeds per kind
-  /// (session 13) lead the gyro prior on both independent quarries (summer 0.81 -> 0.50 %,
-  /// winter 0.84 -> 0.65 %) and level it on tiro's quarry (1.17 -> 1.02 %), but lose the
-  /// independent ditch (0.84 -> 1.19 %): in its trench the registration does not stall and the
-  /// carried velocity is the worse of the two. It stands aside while the gyro bias is unknown and
-  /// while the attitude recovers from an IMU gap, and measures its velocity after the gap; even
-  /// so, after a 2 s gap at a ramp's foot a run ends far worse with it (test
-  /// Reliability.TwoSecondImuGap...: 2.86 -> 8.97 %, cause not found); docs/benchmark.md,
-  /// sessions 12-13. 0..45.
+  /// Madgwick gain of 0.002, 3 deg over 1 s and transition_max_s 2.5, the KITTI 2-D medians over
+  /// 3-6 seeds per kind (session 13) lead the gyro prior on every kind of both worlds but the
+  /// independent summer quarry (0.64 against 0.53 %), and beat the default on every kind but
+  /// orange (level) and the flat ones (equal). It stands aside while the gyro bias is unknown
+  /// and while the attitude recovers from an IMU gap, and measures its velocity after the gap;
+  /// even so it fails the reliability tests against the guard-on clean run (0.47 %): a 2 s gap
+  /// at a ramp's foot damages the registrations that follow, and the guard carries their
+  /// velocity (Reliability.TwoSecondImuGap...: 2.86 -> 8.97 %), so it stays off;
+  /// docs/benchmark.md, sessions 12-13. 0..45.
   double transition_tilt_deg = 0.0;
   /// Span over which the tilt change of transition_tilt_deg is measured, s; the velocity the
   /// transition restarts from is measured over the 1.5 s before it. Default 1 (the value
   /// measured with 3 deg). 0.1..5.
   double transition_window_s = 1.0;
+  /// Longest a transition carries the velocity, s; then the registration takes over, and the
+  /// guard does not engage again until the tilt change over transition_window_s is back under
+  /// transition_tilt_deg. Why: a ramp's foot or crest keeps the guard on for 2-2.25 s (tiro's
+  /// crest test; the independent ditch s4's climb and its top), but the ditch's trench (pitch
+  /// +26 -> -32 -> 0 deg) kept it on for 5.5 s, and the accelerometer-carried velocity fell
+  /// 0.6-0.9 m/s behind as the vehicle sped up out of it, where the registration did not stall.
+  /// Default 2.5, just above the ordinary transitions. With the guard on, KITTI 2-D medians over
+  /// 3-6 seeds per kind: independent ditch 1.19 -> 0.53 %, tiro quarry 1.02 -> 0.70 %, the
+  /// independent quarries 0.50 -> 0.64 % (summer) and 0.65 -> 0.68 % (winter); docs/benchmark.md,
+  /// session 13. 0 = no limit. 0..60.
+  double transition_max_s = 2.5;
   /// A static window whose gyro std exceeds this (rad/s) raises a warning: it was not static.
   double max_static_gyro_std_rad_s = 0.02;
   /// Rest test on the accelerometer, largest per-axis std (m/s^2). Default 0.15: about 10x the
@@ -397,6 +408,8 @@ class Odometry : public OdometryMethod {
   };
   std::deque<PastScan> past_scans_;
   bool in_transition_ = false;
+  std::int64_t transition_start_us_ = 0;  ///< when the current transition began
+  bool carry_expired_ = false;            ///< imu.transition_max_s ran out; wait for a steady tilt
   double gravity_m_s2_ = 9.80665;  ///< |specific force| at rest (static window), else standard
   /// Along-track acceleration from successive registered velocities (odometry world frame).
   Eigen::Vector3d accel_along_track_world_ = Eigen::Vector3d::Zero();
