@@ -23,7 +23,6 @@ class MadgwickFilter {
   void set_orientation(const Eigen::Quaterniond& q) { q_ = q; }
   /// The accelerometer's pull, rad/s: the gain may change between updates.
   void set_beta(double beta) { beta_ = beta; }
-  double beta() const { return beta_; }
 
  private:
   double beta_;

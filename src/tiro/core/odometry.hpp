@@ -43,8 +43,8 @@ struct ImuConfig {
   /// quarry a 2 s gap left 20 deg of pitch and 10 deg of roll, which madgwick_beta
   /// (0.11 deg/s) takes minutes to remove. Default 0.1 (5.7 deg/s). 0 turns it off. 0..1.
   double recovery_beta = 0.1;
-  /// Seconds after a gap during which the recovery can start (and the transition guard,
-  /// transition_tilt_deg, stands aside). Default 10. 0..120.
+  /// Seconds after a gap within which the recovery runs: its test comes 3 accel_lowpass_s after
+  /// the gap, and it ends here at the latest. Default 10 (the 20 deg above took 4 s). 0..120.
   double recovery_s = 10.0;
   /// The recovery gain applies when, once the accelerometer's low-pass has settled after the
   /// gap (3 accel_lowpass_s), its gravity direction (compensated as Madgwick takes it)
@@ -337,7 +337,7 @@ class Odometry : public OdometryMethod {
   void update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us);
   bool velocity_filter() const;
   bool transition_guard() const;  ///< imu.transition_tilt_deg is on (Madgwick only)
-  /// The Madgwick gain for the sample at t_us (recovery, bias floor); updates recovering_.
+  /// The Madgwick gain for the sample at t_us (the gap recovery); also learns tilt_bias_.
   double madgwick_gain(std::int64_t t_us, double dt_s, const Eigen::Vector3d& gravity_imu);
   Eigen::Vector3d imu_dv_at(std::int64_t t_us) const;  ///< imu_dv_ interpolated at t_us
   Eigen::Vector3d gravity_source(const Eigen::Vector3d& gyro_rad_s,
