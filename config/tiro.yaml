@@ -25,6 +25,7 @@ imu:
   rest_window_s: 2                 # after a moving start, the first rest this long sets the bias
   max_gap_s: 0.05                  # longer IMU steps are gaps: bridged, reported, wider yaw prior
   gap_yaw_sigma_deg_per_s: 1       # heading uncertainty per second of IMU gap
+  gap_prior_translation: true      # scans over an IMU gap: translation from the velocity before it, heading from the registration
   max_static_radar_motion_m: 0.3   # radar rest test in the static window (moving start)
   online_yaw_bias: false           # up-axis gyro bias from the heading innovations (Kalman)
   gyro_noise_density_rad_s_sqrt_hz: 6.17e-05  # VN-100 (Kalibr): the static window's bias error

@@ -439,18 +439,25 @@ TEST(Attitude, RecoversFromATiltChangeHiddenInAnImuGap) {
   st.gap_from_s = 20;
   st.gap_to_s = 22;
   const Eigen::Quaterniond truth = st.tilt(30);
-  const auto run = [&](double recovery_beta) {
+  const auto run = [&](double recovery_beta, double until_s) {
     OdometryConfig cfg;
     cfg.imu.recovery_beta = recovery_beta;
     Odometry odom(cfg);
-    feed_imu(odom, st, 0, 27);
+    feed_imu(odom, st, 0, until_s);
     EXPECT_FALSE(odom.warnings().empty());
     return tilt_error_deg(odom, truth);
   };
-  const double recovered = run(OdometryConfig{}.imu.recovery_beta);
-  const double bridged = run(0);
-  std::printf("tilt error 5 s after the gap: %.2f deg with the recovery, %.2f deg without\n",
-              recovered, bridged);
+  const double beta = OdometryConfig{}.imu.recovery_beta;
+  // The test comes 3 accel_lowpass_s (0.3 s) after the gap; 0.2 s later the tilt is already
+  // reset (the recovery gain alone would still be 14 deg off).
+  const double reset = run(beta, 22.5);
+  const double recovered = run(beta, 27);
+  const double bridged = run(0, 27);
+  std::printf(
+      "tilt error after the gap: %.2f deg at 0.5 s, %.2f deg at 5 s; without the "
+      "recovery %.2f deg\n",
+      reset, recovered, bridged);
+  EXPECT_LT(reset, 2.0);
   EXPECT_LT(recovered, 1.0);
   EXPECT_GT(bridged, 13.0);
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <libdeflate.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 
 #include "pipeline.hpp"
 #include "test_helpers.hpp"
+#include "tiro/core/geometry.hpp"
 #include "tiro/io/error.hpp"
 #include "tiro/io/fomo_session.hpp"
 #include "tiro/io/frame_tree.hpp"
@@ -298,6 +300,33 @@ bool warned(const cli::RunSummary& s, const std::string& fragment) {
     if (w.find(fragment) != std::string::npos) return true;
   return false;
 }
+
+const StampedPose& pose_near(const Trajectory& traj, double t_s) {
+  auto it = std::lower_bound(traj.begin(), traj.end(), t_s,
+                             [](const StampedPose& p, double t) { return p.t_s < t; });
+  if (it == traj.end()) return traj.back();
+  if (it != traj.begin() && t_s - std::prev(it)->t_s < it->t_s - t_s) --it;
+  return *it;
+}
+
+// Horizontal displacement from t0 to t1, in the frame of the heading at t0: comparable between
+// the estimate and the ground truth whatever their world frames.
+Eigen::Vector2d displacement_2d(const Trajectory& traj, double t0_s, double t1_s) {
+  const auto& a = pose_near(traj, t0_s);
+  const auto& b = pose_near(traj, t1_s);
+  const Eigen::Vector3d d = b.T_world_body.translation() - a.T_world_body.translation();
+  const double yaw = heading_of(a.T_world_body.linear());
+  return Eigen::Rotation2Dd(-yaw) * Eigen::Vector2d(d.x(), d.y());
+}
+
+double displacement_error_m(const std::string& run_name, double t0_s, double t1_s) {
+  const auto dir =
+      fs::temp_directory_path() / ("tiro_test_" + run_name + "_" + std::to_string(::getpid()));
+  const auto est =
+      io::read_trajectory((dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum);
+  return (displacement_2d(est, t0_s, t1_s) - displacement_2d(*quarry().ground_truth(), t0_s, t1_s))
+      .norm();
+}
 }  // namespace
 
 TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
@@ -320,7 +349,10 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // between 20 s and 80 s; it is the foot of the descent, 43.9-45.9 s, where the pitch goes
   // from 26 to 0 deg). The bridge misses the pitch-up: 20 deg of pitch and 10 of roll error
   // after it. With madgwick_beta 0.002 and no recovery that error stayed for minutes (3.46 %
-  // against 1.72 % clean); with imu.recovery_beta it is gone within 4 s (2.86 %). Earlier,
+  // against 1.72 % clean); with imu.recovery_beta it was gone within 4 s (2.86 %); with the tilt
+  // reset at the recovery test and imu.gap_prior_translation, within 0.3 s, and the
+  // displacement over the gap is half as wrong (3.17 % here: one run swings by a third; over
+  // 18 gaps in 3 seeds the median went 1.43 -> 1.23 %, docs/benchmark.md session 15). Earlier,
   // before the acceleration-compensated, low-passed attitude: 4.14 % against 2.69 % clean
   // (on one 90 s run these swing by a third between variants of the attitude filter).
   // Asserted: no divergence (within 2.5x clean).
@@ -342,6 +374,16 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
               (gap_from - t_start) * 1e-6, t_err_2d(widened), t_err_2d(held));
   EXPECT_LE(t_err_2d(widened), 2.5 * t_err_2d(clean));
   EXPECT_LE(t_err_2d(held), 4.0 * t_err_2d(clean));
+
+  // imu.gap_prior_translation: over the gap the scans take the velocity from before it, not
+  // the registrations made with the bridged attitude (20 deg of pitch error here).
+  run(turn, "gap_registered", false, "imu:\n  gap_prior_translation: false\n");
+  const double over_from_s = gap_from * 1e-6 - 0.25, over_to_s = gap_from * 1e-6 + 2.5;
+  const double carried_m = displacement_error_m("gap_turn", over_from_s, over_to_s);
+  const double registered_m = displacement_error_m("gap_registered", over_from_s, over_to_s);
+  std::printf("displacement error over the gap: %.2f m carried, %.2f m registered\n", carried_m,
+              registered_m);
+  EXPECT_LT(carried_m, 0.6 * registered_m);
 }
 
 TEST(Reliability, SessionThatStartsWhileMovingIsDetectedAndDoesNotDiverge) {

@@ -187,6 +187,7 @@ void Odometry::integrate(const ImuSample& s) {
                     dt, prev_us * 1e-6);
       warnings_.push_back(buf);
     }
+    previous_gap_end_us_ = gap_end_us_;
     gap_start_us_ = prev_us;
     gap_end_us_ = s.t_us;
     recovery_end_us_ = s.t_us + static_cast<std::int64_t>(cfg_.imu.recovery_s * 1e6);
@@ -210,7 +211,9 @@ void Odometry::integrate(const ImuSample& s) {
   }
   if (cfg_.imu.source == OrientationSource::kMadgwick) {
     const Eigen::Vector3d a_ref = gravity_source(w_step, accel_lp_);
-    madgwick_.set_beta(madgwick_gain(s.t_us, dt, a_ref));
+    const Eigen::Vector3d up_imu = madgwick_.orientation().conjugate() * Eigen::Vector3d::UnitZ();
+    if (bias_pending_ && dt <= cfg_.imu.max_gap_s) learn_tilt_bias(up_imu, a_ref, dt);
+    madgwick_.set_beta(recover_after_gap(s.t_us, dt, up_imu, a_ref));
     if (gap) {
       // Nominal steps over the gap, so the first-order quaternion step stays accurate.
       const int steps = int(std::ceil(dt / nominal_imu_dt_s_));
@@ -219,9 +222,9 @@ void Odometry::integrate(const ImuSample& s) {
       madgwick_.update(w, a_ref, dt);
     }
     attitude_.push(s.t_us, madgwick_.orientation());
-    if ((velocity_filter() || transition_guard()) && have_pose_) {
-      // Nothing is integrated over a gap; the scans that overlap it take the registered
-      // velocity instead (update_submaps).
+    if (have_pose_) {
+      // Nothing is integrated over a gap; the scans that overlap it carry the velocity from
+      // before it (imu.gap_prior_translation) or take the registered one (update_submaps).
       const Eigen::Matrix3d R_w_imu =
           rot_z(yaw_correction_) * madgwick_.orientation().toRotationMatrix();
       if (!gap) imu_dv_sum_ += (R_w_imu * s.accel_m_s2 - Eigen::Vector3d(0, 0, gravity_m_s2_)) * dt;
@@ -347,43 +350,54 @@ bool Odometry::transition_guard() const {
   return cfg_.imu.transition_tilt_deg > 0 && cfg_.imu.source == OrientationSource::kMadgwick;
 }
 
-// imu.madgwick_beta, and the tilt part of an unknown gyro bias (imu.unknown_bias_gain). After an
-// IMU gap, one test once the low-pass has settled: if the accelerometer then disagrees with the
-// bridged attitude by more than imu.recovery_tilt_deg, imu.recovery_beta until the disagreement,
-// averaged over kRecoveryAverage_s, is under a third of that. Not a standing test, and not the
-// instantaneous disagreement: on a rolling quarry floor the compensated accelerometer is off
-// the true attitude by up to 5 deg for a second at a time, and a gain that answers it follows
-// it (exiting on one agreeing sample left 2.5 deg of pitch error).
-double Odometry::madgwick_gain(std::int64_t t_us, double dt_s, const Eigen::Vector3d& gravity_imu) {
+// imu.unknown_bias_gain: an unremoved gyro bias b turns the estimated up away from gravity, and
+// up x g grows along the part of b across gravity. Only the error beyond kHeldTilt_deg is
+// learned: Madgwick itself holds a bias up to 2 beta, and a smaller error is mostly unmodelled
+// acceleration.
+void Odometry::learn_tilt_bias(const Eigen::Vector3d& up_imu, const Eigen::Vector3d& gravity_imu,
+                               double dt_s) {
+  constexpr double kHeldTilt_deg = 3.0;
+  if (gravity_imu.norm() == 0) return;
+  const Eigen::Vector3d e = up_imu.cross(gravity_imu.normalized());
+  const double e_rad = e.norm(), held_rad = deg2rad(kHeldTilt_deg);
+  if (e_rad > held_rad)
+    tilt_bias_ += cfg_.imu.unknown_bias_gain * (1 - held_rad / e_rad) * e * dt_s;
+}
+
+// The Madgwick gain: imu.madgwick_beta, or imu.recovery_beta while the attitude recovers from an
+// IMU gap. One test per gap, once the low-pass has settled: if the accelerometer then disagrees
+// with the bridged attitude by more than imu.recovery_tilt_deg, the tilt is set to the
+// accelerometer's, and the recovery gain holds until the disagreement, averaged over
+// kRecoveryAverage_s from the one before the reset, is under a third of that. Not a standing
+// test, and not the instantaneous disagreement: on a rolling quarry floor the compensated
+// accelerometer is off the true attitude by up to 5 deg for a second at a time, and a gain that
+// answers it follows it (exiting on one agreeing sample left 2.5 deg of pitch error).
+double Odometry::recover_after_gap(std::int64_t t_us, double dt_s, const Eigen::Vector3d& up_imu,
+                                   const Eigen::Vector3d& gravity_imu) {
   constexpr double kRecoveryAverage_s = 1.0;
   const ImuConfig& c = cfg_.imu;
-  double beta = c.madgwick_beta;
-  const Eigen::Vector3d up_imu = madgwick_.orientation().conjugate() * Eigen::Vector3d::UnitZ();
-  if (bias_pending_ && gravity_imu.norm() > 0 && dt_s <= c.max_gap_s) {
-    // An unremoved bias b turns the estimated up away from gravity: up x g grows along the
-    // part of b across gravity. Only the error beyond kHeldTilt_deg is learned: Madgwick itself
-    // holds a bias up to 2 beta, and a smaller error is mostly unmodelled acceleration.
-    constexpr double kHeldTilt_deg = 3.0;
-    const Eigen::Vector3d e = up_imu.cross(gravity_imu.normalized());
-    const double e_rad = e.norm(), held_rad = deg2rad(kHeldTilt_deg);
-    if (e_rad > held_rad) tilt_bias_ += c.unknown_bias_gain * (1 - held_rad / e_rad) * e * dt_s;
-  }
   if (t_us >= recovery_end_us_ || gravity_imu.norm() == 0) {
     recovering_ = recovery_armed_ = false;
-    return beta;
+    return c.madgwick_beta;
   }
-  if (!recovering_ && !(recovery_armed_ && t_us >= recovery_check_us_)) return beta;
+  if (!recovering_ && !(recovery_armed_ && t_us >= recovery_check_us_)) return c.madgwick_beta;
   // Small-angle disagreement, rad, in the IMU frame.
-  const Eigen::Vector3d disagree = up_imu.cross(gravity_imu.normalized());
+  const Eigen::Vector3d g_hat = gravity_imu.normalized();
+  const Eigen::Vector3d disagree = up_imu.cross(g_hat);
   if (recovery_armed_) {
     recovery_armed_ = false;
-    recovering_ = rad2deg(disagree.norm()) > c.recovery_tilt_deg;
+    recovering_ = rad2deg(disagree.norm()) > c.recovery_tilt_deg && c.recovery_beta > 0;
     disagree_avg_ = disagree;
+    // The smallest rotation that turns the estimated up onto the accelerometer's.
+    if (recovering_)
+      madgwick_.set_orientation(
+          (madgwick_.orientation() * Eigen::Quaterniond::FromTwoVectors(g_hat, up_imu))
+              .normalized());
   } else {
     disagree_avg_ += (dt_s / (kRecoveryAverage_s + dt_s)) * (disagree - disagree_avg_);
     if (rad2deg(disagree_avg_.norm()) < c.recovery_tilt_deg / 3) recovering_ = false;
   }
-  return recovering_ ? std::max(beta, c.recovery_beta) : beta;
+  return recovering_ ? std::max(c.madgwick_beta, c.recovery_beta) : c.madgwick_beta;
 }
 
 Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
@@ -397,6 +411,66 @@ Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
   return (1 - f) * a->second + f * b->second;
 }
 
+// The velocity at end_us, from registrations alone: consecutive pairs of scans outside any
+// transition over the kLookback_s before it, none before not_before_us (one sweep's registered
+// velocity jitters by 0.2-0.35 m/s, so several are averaged). With the positions of transition
+// scans in it, the accelerometer would feed on its own output on a rolling floor. Nothing is
+// integrated over an IMU gap, so no pair before one can be brought forward.
+bool Odometry::velocity_before(std::int64_t end_us, std::int64_t not_before_us,
+                               Eigen::Vector3d& v_world) const {
+  constexpr double kLookback_s = 1.5;
+  const auto begin_us =
+      std::max(end_us - static_cast<std::int64_t>(kLookback_s * 1e6), not_before_us);
+  std::vector<Eigen::Vector3d> v_pairs;
+  std::int64_t first_us = 0, last_us = 0;
+  for (std::size_t i = 1; i < past_scans_.size(); ++i) {
+    const PastScan& p0 = past_scans_[i - 1];
+    const PastScan& p1 = past_scans_[i];
+    if (p0.t_us < begin_us || p1.t_us > end_us || p0.in_transition || p1.in_transition) continue;
+    const double dt_s = double(p1.t_us - p0.t_us) * 1e-6;
+    if (dt_s <= 0) continue;
+    // Each pair's mean velocity, brought to the end of the lookback by the accelerometer.
+    const Eigen::Vector3d half = 0.5 * (imu_dv_at(p1.t_us) - imu_dv_at(p0.t_us));
+    v_pairs.push_back((p1.p_world - p0.p_world) / dt_s + half +
+                      (imu_dv_at(end_us) - imu_dv_at(p1.t_us)));
+    if (v_pairs.size() == 1) first_us = p0.t_us;
+    last_us = p1.t_us;
+  }
+  if (v_pairs.size() < 2 || double(last_us - first_us) * 1e-6 < 0.5 * kLookback_s) return false;
+  v_world = Eigen::Vector3d::Zero();
+  for (const auto& v : v_pairs) v_world += v;
+  v_world /= double(v_pairs.size());
+  return true;
+}
+
+// imu.gap_prior_translation: the scans over an IMU gap, and up to the attitude test after it
+// (imu.recovery_tilt_deg), see the world through the bridged attitude, which misses any tilt
+// change inside the gap (20 deg of pitch at the foot of tiro's quarry ramp). They take their
+// translation from the velocity registered before the gap, and only the heading from their
+// registration, as in a tilt transition.
+bool Odometry::carry_over_gap(ScanState& s, bool was_in) {
+  if (!cfg_.imu.gap_prior_translation || cfg_.imu.source != OrientationSource::kMadgwick ||
+      gaps_ == 0 || !have_pose_)
+    return false;
+  const bool blind = s.t_end_us >= gap_start_us_ && s.t0_us <= recovery_check_us_;
+  if (!blind) {
+    carrying_gap_ = false;
+    return false;
+  }
+  if (!(was_in && carrying_gap_)) {
+    if (!velocity_known_) return false;
+    // Nothing is integrated over the gap, so the velocity is the one before it.
+    const std::int64_t end_us = std::min(gap_start_us_, t_prev_us_);
+    Eigen::Vector3d v_b;
+    if (!velocity_before(end_us, previous_gap_end_us_, v_b)) return false;
+    velocity_world_ = v_b + (imu_dv_at(t_prev_us_) - imu_dv_at(end_us));
+    transition_start_us_ = s.t0_us;
+  }
+  carrying_gap_ = true;
+  s.in_transition = in_transition_ = true;
+  return true;
+}
+
 // Tilt transition test (imu.transition_tilt_deg): how far the body's up axis turned over the
 // last transition_window_s. On entering a transition the registrations of that window are
 // suspect (they see terrain that moves with the vehicle), so the velocity restarts from the one
@@ -406,6 +480,7 @@ void Odometry::enter_transition(ScanState& s) {
   const ImuConfig& c = cfg_.imu;
   const bool was_in = in_transition_;
   in_transition_ = false;
+  if (carry_over_gap(s, was_in)) return;
   // Only with an attitude that can carry the velocity: not while it recovers from an IMU gap
   // (imu.recovery_beta; it turns fast without the vehicle tilting), and not while the gyro
   // bias is unknown (a moving start before its first rest: 2 deg of roll error left the guard
@@ -436,32 +511,9 @@ void Odometry::enter_transition(ScanState& s) {
     return;
   }
   if (carry_expired_) return;
-  // The velocity before the onset, from registrations alone: consecutive pairs of scans outside
-  // any transition over the kLookback_s before the window (one sweep's registered velocity
-  // jitters by 0.2-0.35 m/s, so several are averaged). With the positions of transition scans in
-  // it, the accelerometer would feed on its own output on a rolling floor. Nothing is
-  // integrated over an IMU gap, so no pair before one can be brought forward.
-  constexpr double kLookback_s = 1.5;
   const std::int64_t end_us = s.t0_us - window_us;
-  const auto begin_us =
-      std::max(end_us - static_cast<std::int64_t>(kLookback_s * 1e6), after_gap_us);
-  Eigen::Vector3d v_sum = Eigen::Vector3d::Zero();
-  int pairs = 0;
-  std::int64_t first_us = 0, last_us = 0;
-  for (std::size_t i = 1; i < past_scans_.size(); ++i) {
-    const PastScan& p0 = past_scans_[i - 1];
-    const PastScan& p1 = past_scans_[i];
-    if (p0.t_us < begin_us || p1.t_us > end_us || p0.in_transition || p1.in_transition) continue;
-    const double dt_s = double(p1.t_us - p0.t_us) * 1e-6;
-    if (dt_s <= 0) continue;
-    // Each pair's mean velocity, brought to the end of the lookback by the accelerometer.
-    const Eigen::Vector3d half = 0.5 * (imu_dv_at(p1.t_us) - imu_dv_at(p0.t_us));
-    v_sum += (p1.p_world - p0.p_world) / dt_s + half + (imu_dv_at(end_us) - imu_dv_at(p1.t_us));
-    if (pairs++ == 0) first_us = p0.t_us;
-    last_us = p1.t_us;
-  }
-  if (pairs < 2 || double(last_us - first_us) * 1e-6 < 0.5 * kLookback_s) return;
-  const Eigen::Vector3d v_b = v_sum / pairs;
+  Eigen::Vector3d v_b;
+  if (!velocity_before(end_us, after_gap_us, v_b)) return;
   const double t_bp = double(t_prev_us_ - end_us) * 1e-6;
   const Eigen::Vector3d dv = imu_dv_at(t_prev_us_) - imu_dv_at(end_us);
   if (dv.norm() > c.velocity_max_accel_m_s2 * std::max(t_bp, 1e-3)) return;
@@ -754,14 +806,14 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   if (!velocity_known_) in_transition_ = false;
   // What a tilt transition looks back on: the window and the lookback before it, plus margin.
   const auto keep_us = static_cast<std::int64_t>((cfg_.imu.transition_window_s + 2.0) * 1e6);
-  if (transition_guard()) {
+  if (cfg_.imu.source == OrientationSource::kMadgwick) {
     past_scans_.push_back({s.t0_us, s.T_est.translation(), s.in_transition});
     while (past_scans_.size() > 2 && past_scans_.front().t_us < t_prev_us_ - keep_us)
       past_scans_.pop_front();
   }
   // Keep the accelerometer's velocity changes from just before this scan on (and over the
   // span a tilt transition looks back).
-  const std::int64_t keep_from_us = transition_guard() ? t_prev_us_ - keep_us : t_prev_us_;
+  const std::int64_t keep_from_us = t_prev_us_ - keep_us;
   while (imu_dv_.size() > 2 && imu_dv_[1].first <= keep_from_us) imu_dv_.pop_front();
 }
 

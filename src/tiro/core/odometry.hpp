@@ -41,18 +41,23 @@ struct ImuConfig {
   /// Madgwick gain while the attitude recovers from an IMU gap, rad/s. A gap is bridged by
   /// extrapolating the rates on either side; over the foot of the 26 deg ramp of tiro's winter
   /// quarry a 2 s gap left 20 deg of pitch and 10 deg of roll, which madgwick_beta
-  /// (0.11 deg/s) takes minutes to remove. Default 0.1 (5.7 deg/s). 0 turns it off. 0..1.
+  /// (0.11 deg/s) takes minutes to remove. Default 0.1 (5.7 deg/s). 0 turns the recovery off
+  /// (no tilt reset either, recovery_tilt_deg). 0..1.
   double recovery_beta = 0.1;
   /// Seconds after a gap within which the recovery runs: its test comes 3 accel_lowpass_s after
   /// the gap, and it ends here at the latest. Default 10 (the 20 deg above took 4 s). 0..120.
   double recovery_s = 10.0;
-  /// The recovery gain applies when, once the accelerometer's low-pass has settled after the
-  /// gap (3 accel_lowpass_s), its gravity direction (compensated as Madgwick takes it)
-  /// disagrees with the bridged attitude by more than this, deg; it lasts until they agree
-  /// within a third of it, averaged over 1 s. One test per gap, not a standing one: where the
-  /// bridge was good, a high gain only follows the vehicle acceleration the compensation missed (a
-  /// gap on the ramp of the same quarry left 0.2 deg; a blind 10 s recovery then gave 4-6 deg of
-  /// pitch error at the ramp's foot). Default 3. 0.5..45.
+  /// The recovery applies when, once the accelerometer's low-pass has settled after the gap
+  /// (3 accel_lowpass_s), its gravity direction (compensated as Madgwick takes it) disagrees
+  /// with the bridged attitude by more than this, deg: the tilt is set to the accelerometer's
+  /// there and then (with recovery_beta > 0), and recovery_beta removes what vehicle
+  /// acceleration left in that reading until the disagreement, averaged over 1 s from the one
+  /// before the reset, is under a third of this (the gain alone took 3.5 s to remove 20 deg,
+  /// the scans of those seconds registering with it; the reset alone left 1.4 deg for 20 s). One
+  /// test per gap, not a standing one: where the bridge was good, a high gain only follows the
+  /// vehicle acceleration the compensation missed (a gap on the ramp of the same quarry left 0.2
+  /// deg; a blind 10 s recovery then gave 4-6 deg of pitch error at the ramp's foot). Default 3.
+  /// 0.5..45.
   double recovery_tilt_deg = 3.0;
   /// While the gyro bias is unknown (a moving start, before the first rest period), the part
   /// of it that would tilt the attitude without bound is learned from the accelerometer: an
@@ -174,6 +179,16 @@ struct ImuConfig {
   /// Heading uncertainty per second of IMU gap, deg/s. Default 1: a vehicle's yaw rate changes by
   /// about that much within a second or two of driving. 0.01..30.
   double gap_yaw_sigma_deg_per_s = 1.0;
+  /// The scans over an IMU gap, and up to the attitude test after it (3 accel_lowpass_s), take
+  /// their translation from the velocity registered before the gap and only their heading from
+  /// the registration. Why: the bridged attitude misses any tilt change inside the gap (a 2 s
+  /// gap at the foot of tiro's 26 deg quarry ramp: 20 deg of pitch error), and a scan deskewed
+  /// and levelled with it registers wrongly. Over 2 s IMU gaps at 6 places in each of 3 seeds of
+  /// tiro's winter quarry and the independent ditch (the 3 hardest turns, and 50, 90, 130 s),
+  /// together with the tilt snap of recovery_tilt_deg, the median KITTI 2-D went 1.43 -> 1.23 %
+  /// and 1.48 -> 1.19 %, the worst ratio to the gapless run 2.9 -> 2.2 and 15 -> 4.3
+  /// (docs/benchmark.md, session 15). Default true.
+  bool gap_prior_translation = true;
   /// Online estimate of the gyro bias along the body's up axis: a Kalman filter on the heading
   /// innovation, what the registration's pairs alone say against the gyro-propagated heading
   /// (IcpResult). Why: the yaw prior holds the heading to the gyro (icp.prior_sigma_yaw_deg), so
@@ -336,9 +351,18 @@ class Odometry : public OdometryMethod {
   void integrate(const ImuSample& s);
   void update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us);
   bool velocity_filter() const;
+  /// The registered velocity at end_us over the lookback before it (false: too few scans).
+  bool velocity_before(std::int64_t end_us, std::int64_t not_before_us,
+                       Eigen::Vector3d& v_world) const;
+  /// imu.gap_prior_translation: marks the scan a transition while it lies over an IMU gap.
+  bool carry_over_gap(ScanState& s, bool was_in);
   bool transition_guard() const;  ///< imu.transition_tilt_deg is on (Madgwick only)
-  /// The Madgwick gain for the sample at t_us (the gap recovery); also learns tilt_bias_.
-  double madgwick_gain(std::int64_t t_us, double dt_s, const Eigen::Vector3d& gravity_imu);
+  /// imu.unknown_bias_gain: the tilt part of a gyro bias the static window could not see.
+  void learn_tilt_bias(const Eigen::Vector3d& up_imu, const Eigen::Vector3d& gravity_imu,
+                       double dt_s);
+  /// The Madgwick gain for the sample at t_us; after an IMU gap it may reset the tilt.
+  double recover_after_gap(std::int64_t t_us, double dt_s, const Eigen::Vector3d& up_imu,
+                           const Eigen::Vector3d& gravity_imu);
   Eigen::Vector3d imu_dv_at(std::int64_t t_us) const;  ///< imu_dv_ interpolated at t_us
   Eigen::Vector3d gravity_source(const Eigen::Vector3d& gyro_rad_s,
                                  const Eigen::Vector3d& accel_m_s2) const;
@@ -370,6 +394,7 @@ class Odometry : public OdometryMethod {
   bool accel_lp_init_ = false;
   double nominal_imu_dt_s_ = 0;                     ///< last regular sample spacing
   std::int64_t gap_start_us_ = 0, gap_end_us_ = 0;  ///< the latest IMU gap
+  std::int64_t previous_gap_end_us_ = 0;            ///< the end of the one before
   int gaps_ = 0;
   /// End of the window after an IMU gap in which the attitude may recover (imu.recovery_s).
   std::int64_t recovery_end_us_ = 0;
@@ -409,6 +434,7 @@ class Odometry : public OdometryMethod {
   std::deque<PastScan> past_scans_;
   bool in_transition_ = false;
   std::int64_t transition_start_us_ = 0;  ///< when the current transition began
+  bool carrying_gap_ = false;             ///< the scans over an IMU gap (gap_prior_translation)
   bool carry_expired_ = false;            ///< imu.transition_max_s ran out; wait for a steady tilt
   double gravity_m_s2_ = 9.80665;  ///< |specific force| at rest (static window), else standard
   /// Along-track acceleration from successive registered velocities (odometry world frame).
