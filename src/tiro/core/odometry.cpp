@@ -421,7 +421,8 @@ bool Odometry::velocity_before(std::int64_t end_us, std::int64_t not_before_us,
   constexpr double kLookback_s = 1.5;
   const auto begin_us =
       std::max(end_us - static_cast<std::int64_t>(kLookback_s * 1e6), not_before_us);
-  std::vector<Eigen::Vector3d> v_pairs;
+  Eigen::Vector3d v_sum = Eigen::Vector3d::Zero();
+  int pairs = 0;
   std::int64_t first_us = 0, last_us = 0;
   for (std::size_t i = 1; i < past_scans_.size(); ++i) {
     const PastScan& p0 = past_scans_[i - 1];
@@ -431,15 +432,12 @@ bool Odometry::velocity_before(std::int64_t end_us, std::int64_t not_before_us,
     if (dt_s <= 0) continue;
     // Each pair's mean velocity, brought to the end of the lookback by the accelerometer.
     const Eigen::Vector3d half = 0.5 * (imu_dv_at(p1.t_us) - imu_dv_at(p0.t_us));
-    v_pairs.push_back((p1.p_world - p0.p_world) / dt_s + half +
-                      (imu_dv_at(end_us) - imu_dv_at(p1.t_us)));
-    if (v_pairs.size() == 1) first_us = p0.t_us;
+    v_sum += (p1.p_world - p0.p_world) / dt_s + half + (imu_dv_at(end_us) - imu_dv_at(p1.t_us));
+    if (pairs++ == 0) first_us = p0.t_us;
     last_us = p1.t_us;
   }
-  if (v_pairs.size() < 2 || double(last_us - first_us) * 1e-6 < 0.5 * kLookback_s) return false;
-  v_world = Eigen::Vector3d::Zero();
-  for (const auto& v : v_pairs) v_world += v;
-  v_world /= double(v_pairs.size());
+  if (pairs < 2 || double(last_us - first_us) * 1e-6 < 0.5 * kLookback_s) return false;
+  v_world = v_sum / pairs;
   return true;
 }
 
