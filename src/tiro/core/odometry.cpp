@@ -325,6 +325,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
 
   out.pose = {s.t0_us * 1e-6, s.T_est * cfg_.T_base_radar.inverse()};
   d.yaw_bias_rad_s = yaw_bias_rad_s_;
+  d.along_track_accel_m_s2 = accel_along_track_world_.norm();
   d.ms_total = ms_since(t_start);
   return out;
 }

@@ -282,6 +282,9 @@ struct ScanDiagnostics {
   double heading_innovation_deg = 0;  ///< what the pairs alone say (IcpResult)
   bool tilt_transition = false;       ///< translation from the prior: the tilt changes fast
   double yaw_bias_rad_s = 0;          ///< online gyro bias along the up axis after this scan
+  /// Along-track acceleration the attitude takes out of the accelerometer after this scan
+  /// (imu.compensate_acceleration; from registered positions only), m/s^2.
+  double along_track_accel_m_s2 = 0;
   int matched_submap = -1, inserted_submap = -1, submaps = 0;
   double ms_features = 0, ms_deskew = 0, ms_lookup = 0, ms_filter = 0, ms_icp = 0, ms_update = 0,
          ms_total = 0;
