@@ -319,13 +319,35 @@ Eigen::Vector2d displacement_2d(const Trajectory& traj, double t0_s, double t1_s
   return Eigen::Rotation2Dd(-yaw) * Eigen::Vector2d(d.x(), d.y());
 }
 
-double displacement_error_m(const std::string& run_name, double t0_s, double t1_s) {
+Trajectory estimate_of(const std::string& run_name) {
   const auto dir =
       fs::temp_directory_path() / ("tiro_test_" + run_name + "_" + std::to_string(::getpid()));
-  const auto est =
-      io::read_trajectory((dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum);
-  return (displacement_2d(est, t0_s, t1_s) - displacement_2d(*quarry().ground_truth(), t0_s, t1_s))
+  return io::read_trajectory((dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum);
+}
+
+double displacement_error_m(const std::string& run_name, double t0_s, double t1_s) {
+  return (displacement_2d(estimate_of(run_name), t0_s, t1_s) -
+          displacement_2d(*quarry().ground_truth(), t0_s, t1_s))
       .norm();
+}
+
+// RMS tilt error over [t0, t1]: the angle between the estimated and the true world up axis in
+// the body frame, whatever the yaw between the two world frames (both are gravity-aligned).
+double tilt_error_rms_deg(const std::string& run_name, double t0_s, double t1_s) {
+  const Trajectory est = estimate_of(run_name);
+  const Trajectory gt = *quarry().ground_truth();
+  double sum = 0;
+  int n = 0;
+  for (const auto& p : est) {
+    if (p.t_s < t0_s || p.t_s > t1_s) continue;
+    // The world's up axis seen from the body: the same in any two z-up frames.
+    const Eigen::Vector3d up_est = p.T_world_body.linear().row(2).transpose();
+    const Eigen::Vector3d up_gt = pose_near(gt, p.t_s).T_world_body.linear().row(2).transpose();
+    const double e = rad2deg(std::acos(std::clamp(up_est.dot(up_gt), -1.0, 1.0)));
+    sum += e * e;
+    ++n;
+  }
+  return n > 0 ? std::sqrt(sum / n) : 0.0;
 }
 }  // namespace
 
@@ -351,11 +373,12 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // after it. With madgwick_beta 0.002 and no recovery that error stayed for minutes (3.46 %
   // against 1.72 % clean); with imu.recovery_beta it was gone within 4 s (2.86 %); with the tilt
   // reset at the recovery test and imu.gap_prior_translation, within 0.3 s, and the
-  // displacement over the gap is half as wrong (3.17 % here: one run swings by a third; over
-  // 18 gaps in 3 seeds the median went 1.43 -> 1.23 %, docs/benchmark.md session 15). Earlier,
-  // before the acceleration-compensated, low-passed attitude: 4.14 % against 2.69 % clean
-  // (on one 90 s run these swing by a third between variants of the attitude filter).
-  // Asserted: no divergence (within 2.5x clean).
+  // displacement over the gap is half as wrong (3.04 % here, 3.17 % before the along-track window
+  // restarted after the carried scans; one run swings by a third; over 18 gaps in 3 seeds the
+  // median went 1.43 -> 1.23 %, docs/benchmark.md session 15). Earlier, before the
+  // acceleration-compensated, low-passed attitude: 4.14 % against 2.69 % clean (on one 90 s run
+  // these swing by a third between variants of the attitude filter). Asserted: no divergence
+  // (within 2.5x clean).
   std::int64_t gap_from = 0;
   double best = -1;
   for (std::size_t i = 0; i < imu.size(); i += 20) {
@@ -384,6 +407,18 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   std::printf("displacement error over the gap: %.2f m carried, %.2f m registered\n", carried_m,
               registered_m);
   EXPECT_LT(carried_m, 0.6 * registered_m);
+
+  // After the gap: the tilt before it, and over the 2-25 s after it. The along-track
+  // acceleration the attitude removes from the accelerometer once took its difference across
+  // the carried positions and the first registered ones (1.3-1.4 m/s^2 at the switch, during
+  // the recovery gain): 3.30 deg then, 1.96 deg with the window restarted after them.
+  const double gap_end_s = gap_from * 1e-6 + 2.0;
+  const double before_deg = tilt_error_rms_deg("gap_turn", gap_from * 1e-6 - 4, gap_from * 1e-6);
+  const double after_deg = tilt_error_rms_deg("gap_turn", gap_end_s + 2, gap_end_s + 25);
+  std::printf("tilt error rms: %.2f deg over the 4 s before the gap, %.2f deg 2-25 s after it\n",
+              before_deg, after_deg);
+  EXPECT_LT(before_deg, 0.5);
+  EXPECT_LT(after_deg, 2.6);
 }
 
 TEST(Reliability, SessionThatStartsWhileMovingIsDetectedAndDoesNotDiverge) {

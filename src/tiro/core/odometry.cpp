@@ -754,7 +754,12 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
     const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
     const bool registered =
         d.status != ScanStatus::kNoSubmap && d.status != ScanStatus::kRegistrationFailed;
-    update_along_track_accel(registered ? &s.T_est : nullptr, s.t0_us);
+    // Positions carried over an IMU gap (imu.gap_prior_translation) are not measurements:
+    // the window of registered positions starts again after them. Differencing across the
+    // switch back to registration gave 1.3-1.4 m/s^2 of along-track acceleration, just when
+    // the recovery gain follows the accelerometer (the ramp's foot of the reliability run).
+    const bool carried = s.in_transition && carrying_gap_;
+    update_along_track_accel(registered && !carried ? &s.T_est : nullptr, s.t0_us);
     if (d.status == ScanStatus::kNoSubmap) {
       // The paper's conservative reset: no registration, so the pose holds and v = 0.
       velocity_world_.setZero();
