@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "pipeline.hpp"
@@ -332,7 +333,8 @@ double displacement_error_m(const std::string& run_name, double t0_s, double t1_
 }
 
 // RMS tilt error over [t0, t1]: the angle between the estimated and the true world up axis in
-// the body frame, whatever the yaw between the two world frames (both are gravity-aligned).
+// the body frame (tilt_between on the body-from-world rotations), whatever the yaw between the
+// two world frames (both are gravity-aligned). NaN, so that no bound passes, if no pose is there.
 double tilt_error_rms_deg(const std::string& run_name, double t0_s, double t1_s) {
   const Trajectory est = estimate_of(run_name);
   const Trajectory gt = *quarry().ground_truth();
@@ -340,14 +342,12 @@ double tilt_error_rms_deg(const std::string& run_name, double t0_s, double t1_s)
   int n = 0;
   for (const auto& p : est) {
     if (p.t_s < t0_s || p.t_s > t1_s) continue;
-    // The world's up axis seen from the body: the same in any two z-up frames.
-    const Eigen::Vector3d up_est = p.T_world_body.linear().row(2).transpose();
-    const Eigen::Vector3d up_gt = pose_near(gt, p.t_s).T_world_body.linear().row(2).transpose();
-    const double e = rad2deg(std::acos(std::clamp(up_est.dot(up_gt), -1.0, 1.0)));
+    const double e = rad2deg(tilt_between(p.T_world_body.linear().transpose(),
+                                          pose_near(gt, p.t_s).T_world_body.linear().transpose()));
     sum += e * e;
     ++n;
   }
-  return n > 0 ? std::sqrt(sum / n) : 0.0;
+  return n > 0 ? std::sqrt(sum / n) : std::numeric_limits<double>::quiet_NaN();
 }
 }  // namespace
 
