@@ -6,9 +6,8 @@ imu:
   orientation_source: madgwick     # madgwick | gyro_z (RT&R-style) | none (radar only)
   static_window_s: 10              # gyro bias = mean gyro over this initial window
   madgwick_beta: 0.002             # rad/s; not given by the paper (see ImuConfig)
-  recovery_beta: 0.1               # rad/s, gain while the attitude recovers from an IMU gap
-  recovery_s: 10                   # s after a gap within which that recovery runs (at the latest it ends here)
-  recovery_tilt_deg: 3             # deg, recover while the accelerometer disagrees by more (until a third of it)
+  recovery_tilt_deg: 3             # deg, after an IMU gap: reset the tilt if the accelerometer disagrees by more
+  recovery_average_s: 4            # s, then the tilt follows the running mean of the accelerometer for this long (0 = no recovery)
   unknown_bias_gain: 0.001         # 1/s^2, learns the tilt part of the gyro bias from the accelerometer while it is unknown (moving start)
   compensate_acceleration: true    # vehicle acceleration (from gyro + registered velocity) out of the gravity reference
   accel_lowpass_s: 0.1             # s, accelerometer low-pass against chassis vibration

@@ -373,6 +373,10 @@ struct ImuStream {
     return Eigen::Quaterniond::Identity();
   };
   double moving_s = 0, gap_from_s = -1, gap_to_s = -1;
+  /// Vehicle acceleration in the body frame, m/s^2, added to the accelerometer.
+  std::function<Eigen::Vector3d(double)> body_accel = [](double) {
+    return Eigen::Vector3d::Zero();
+  };
 };
 
 void feed_imu(Odometry& odom, const ImuStream& st, double from_s, double to_s) {
@@ -388,7 +392,7 @@ void feed_imu(Odometry& odom, const ImuStream& st, double from_s, double to_s) {
     const Eigen::Quaterniond dq = st.tilt(t_s - 0.0025).conjugate() * st.tilt(t_s + 0.0025);
     const Eigen::AngleAxisd aa(dq);
     s.gyro_rad_s = aa.axis() * aa.angle() / 0.005 + st.bias_rad_s;
-    s.accel_m_s2 = st.tilt(t_s).conjugate() * Eigen::Vector3d(0, 0, 9.81);
+    s.accel_m_s2 = st.tilt(t_s).conjugate() * Eigen::Vector3d(0, 0, 9.81) + st.body_accel(t_s);
     if (t_s < st.moving_s) s.accel_m_s2 += Eigen::Vector3d(shake(rng), shake(rng), shake(rng));
     odom.add_imu(s);
   }
@@ -439,19 +443,19 @@ TEST(Attitude, RecoversFromATiltChangeHiddenInAnImuGap) {
   st.gap_from_s = 20;
   st.gap_to_s = 22;
   const Eigen::Quaterniond truth = st.tilt(30);
-  const auto run = [&](double recovery_beta, double until_s) {
+  const auto run = [&](double recovery_average_s, double until_s) {
     OdometryConfig cfg;
-    cfg.imu.recovery_beta = recovery_beta;
+    cfg.imu.recovery_average_s = recovery_average_s;
     Odometry odom(cfg);
     feed_imu(odom, st, 0, until_s);
     EXPECT_FALSE(odom.warnings().empty());
     return tilt_error_deg(odom, truth);
   };
-  const double beta = OdometryConfig{}.imu.recovery_beta;
+  const double span_s = OdometryConfig{}.imu.recovery_average_s;
   // The test comes 3 accel_lowpass_s (0.3 s) after the gap; 0.2 s later the tilt is already
-  // reset (the recovery gain alone would still be 14 deg off).
-  const double reset = run(beta, 22.5);
-  const double recovered = run(beta, 27);
+  // reset (a gain of 0.1 rad/s alone would still be 14 deg off).
+  const double reset = run(span_s, 22.5);
+  const double recovered = run(span_s, 27);
   const double bridged = run(0, 27);
   std::printf(
       "tilt error after the gap: %.2f deg at 0.5 s, %.2f deg at 5 s; without the "
@@ -460,6 +464,37 @@ TEST(Attitude, RecoversFromATiltChangeHiddenInAnImuGap) {
   EXPECT_LT(reset, 2.0);
   EXPECT_LT(recovered, 1.0);
   EXPECT_GT(bridged, 13.0);
+}
+
+TEST(Attitude, RecoveryAfterAnImuGapAveragesOutTheVehicleAcceleration) {
+  // As above, but from the gap on the vehicle surges back and forth along its track (0.8 m/s^2,
+  // a 3 s period, as over a rolling quarry floor), which no compensation removes here: the
+  // accelerometer's gravity direction swings by 4.7 deg. The running mean over the recovery
+  // averages that out; a gain of 0.1 rad/s that followed the accelerometer until it agreed
+  // (before session 17) followed the swing and left 2.99 deg rms over the 5-23 s after the gap.
+  ImuStream st;
+  st.tilt = [](double t_s) {
+    const double f = std::clamp((t_s - 20.2) / 1.5, 0.0, 1.0);
+    return Eigen::Quaterniond(Eigen::AngleAxisd(deg2rad(f * 15), Eigen::Vector3d::UnitY()));
+  };
+  st.body_accel = [](double t_s) {
+    return Eigen::Vector3d(t_s > 21 ? 0.8 * std::sin(2 * std::numbers::pi * t_s / 3) : 0.0, 0, 0);
+  };
+  st.gap_from_s = 20;
+  st.gap_to_s = 22;
+  const Eigen::Quaterniond truth = st.tilt(30);
+  Odometry odom(OdometryConfig{});
+  feed_imu(odom, st, 0, 27);
+  double sum = 0;
+  int n = 0;
+  for (double t_s = 27; t_s < 45; t_s += 0.5, ++n) {
+    feed_imu(odom, st, t_s, t_s + 0.5);
+    const double e = tilt_error_deg(odom, truth);
+    sum += e * e;
+  }
+  const double rms_deg = std::sqrt(sum / n);
+  std::printf("tilt error rms 5-23 s after the gap: %.2f deg\n", rms_deg);
+  EXPECT_LT(rms_deg, 1.0);
 }
 
 TEST(Attitude, FollowsTheTruthOverARampWithTheDefaultGain) {

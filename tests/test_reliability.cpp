@@ -371,14 +371,14 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // between 20 s and 80 s; it is the foot of the descent, 43.9-45.9 s, where the pitch goes
   // from 26 to 0 deg). The bridge misses the pitch-up: 20 deg of pitch and 10 of roll error
   // after it. With madgwick_beta 0.002 and no recovery that error stayed for minutes (3.46 %
-  // against 1.72 % clean); with imu.recovery_beta it was gone within 4 s (2.86 %); with the tilt
-  // reset at the recovery test and imu.gap_prior_translation, within 0.3 s, and the
-  // displacement over the gap is half as wrong (3.04 % here, 3.17 % before the along-track window
-  // restarted after the carried scans; one run swings by a third; over 18 gaps in 3 seeds the
-  // median went 1.43 -> 1.23 %, docs/benchmark.md session 15). Earlier, before the
-  // acceleration-compensated, low-passed attitude: 4.14 % against 2.69 % clean (on one 90 s run
-  // these swing by a third between variants of the attitude filter). Asserted: no divergence
-  // (within 2.5x clean).
+  // against 1.72 % clean); with a recovery gain of 0.1 rad/s it was gone within 4 s (2.86 %); with
+  // the tilt reset at the recovery test and imu.gap_prior_translation, within 0.3 s, and the
+  // displacement over the gap is half as wrong (3.12 % here; 3.04 % with the recovery gain, 3.17 %
+  // before the along-track window restarted after the carried scans; one run swings by a third;
+  // over 18 gaps in 3 seeds the median went 1.43 -> 1.23 %, docs/benchmark.md session 15). Earlier,
+  // before the acceleration-compensated, low-passed attitude: 4.14 % against 2.69 % clean (on one
+  // 90 s run these swing by a third between variants of the attitude filter). Asserted: no
+  // divergence (within 2.5x clean).
   std::int64_t gap_from = 0;
   double best = -1;
   for (std::size_t i = 0; i < imu.size(); i += 20) {
@@ -411,14 +411,16 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // After the gap: the tilt before it, and over the 2-25 s after it. The along-track
   // acceleration the attitude removes from the accelerometer once took its difference across
   // the carried positions and the first registered ones (1.3-1.4 m/s^2 at the switch, during
-  // the recovery gain): 3.30 deg then, 1.96 deg with the window restarted after them.
+  // the recovery gain): 3.30 deg then, 1.96 deg with the window restarted after them. The gain
+  // still followed the jumpy along-track acceleration of the first registrations (pitch error
+  // swinging to -7 deg, then 2 deg left for 20 s); imu.recovery_average_s's running mean: 1.04.
   const double gap_end_s = gap_from * 1e-6 + 2.0;
   const double before_deg = tilt_error_rms_deg("gap_turn", gap_from * 1e-6 - 4, gap_from * 1e-6);
   const double after_deg = tilt_error_rms_deg("gap_turn", gap_end_s + 2, gap_end_s + 25);
   std::printf("tilt error rms: %.2f deg over the 4 s before the gap, %.2f deg 2-25 s after it\n",
               before_deg, after_deg);
   EXPECT_LT(before_deg, 0.5);
-  EXPECT_LT(after_deg, 2.6);
+  EXPECT_LT(after_deg, 1.4);
 }
 
 TEST(Reliability, SessionThatStartsWhileMovingIsDetectedAndDoesNotDiverge) {

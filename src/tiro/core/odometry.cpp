@@ -190,7 +190,6 @@ void Odometry::integrate(const ImuSample& s) {
     previous_gap_end_us_ = gap_end_us_;
     gap_start_us_ = prev_us;
     gap_end_us_ = s.t_us;
-    recovery_end_us_ = s.t_us + static_cast<std::int64_t>(cfg_.imu.recovery_s * 1e6);
     // The recovery test waits until the low-pass has settled on the samples after the gap.
     recovery_check_us_ = s.t_us + static_cast<std::int64_t>(3 * cfg_.imu.accel_lowpass_s * 1e6);
     recovery_armed_ = true;
@@ -365,40 +364,51 @@ void Odometry::learn_tilt_bias(const Eigen::Vector3d& up_imu, const Eigen::Vecto
     tilt_bias_ += cfg_.imu.unknown_bias_gain * (1 - held_rad / e_rad) * e * dt_s;
 }
 
-// The Madgwick gain: imu.madgwick_beta, or imu.recovery_beta while the attitude recovers from an
-// IMU gap. One test per gap, once the low-pass has settled: if the accelerometer then disagrees
-// with the bridged attitude by more than imu.recovery_tilt_deg, the tilt is set to the
-// accelerometer's, and the recovery gain holds until the disagreement, averaged over
-// kRecoveryAverage_s from the one before the reset, is under a third of that. Not a standing
-// test, and not the instantaneous disagreement: on a rolling quarry floor the compensated
-// accelerometer is off the true attitude by up to 5 deg for a second at a time, and a gain that
-// answers it follows it (exiting on one agreeing sample left 2.5 deg of pitch error).
+// The Madgwick gain, and the recovery after an IMU gap (imu.recovery_tilt_deg,
+// imu.recovery_average_s). One test per gap, once the low-pass has settled: if the accelerometer
+// then disagrees with the bridged attitude by more than recovery_tilt_deg, the tilt is set to the
+// accelerometer's, and for recovery_average_s it follows the running mean of the accelerometer's
+// gravity direction since then, the gyro alone carrying it between samples (gain 0). The offset
+// the gap left is constant in the world frame under the gyro, so each sample's share of the mean
+// is dt over the time since the reset. Not a standing test, and not a gain on the instantaneous
+// disagreement: on a rolling quarry floor the compensated accelerometer is off the true attitude
+// by up to 5 deg for a second at a time, and a gain that answers it follows it.
 double Odometry::recover_after_gap(std::int64_t t_us, double dt_s, const Eigen::Vector3d& up_imu,
                                    const Eigen::Vector3d& gravity_imu) {
-  constexpr double kRecoveryAverage_s = 1.0;
   const ImuConfig& c = cfg_.imu;
-  if (t_us >= recovery_end_us_ || gravity_imu.norm() == 0) {
-    recovering_ = recovery_armed_ = false;
-    return c.madgwick_beta;
-  }
-  if (!recovering_ && !(recovery_armed_ && t_us >= recovery_check_us_)) return c.madgwick_beta;
-  // Small-angle disagreement, rad, in the IMU frame.
-  const Eigen::Vector3d g_hat = gravity_imu.normalized();
-  const Eigen::Vector3d disagree = up_imu.cross(g_hat);
-  if (recovery_armed_) {
+  if (recovery_armed_ && t_us >= recovery_check_us_ && gravity_imu.norm() > 0) {
     recovery_armed_ = false;
-    recovering_ = rad2deg(disagree.norm()) > c.recovery_tilt_deg && c.recovery_beta > 0;
-    disagree_avg_ = disagree;
-    // The smallest rotation that turns the estimated up onto the accelerometer's.
-    if (recovering_)
-      madgwick_.set_orientation(
-          (madgwick_.orientation() * Eigen::Quaterniond::FromTwoVectors(g_hat, up_imu))
-              .normalized());
-  } else {
-    disagree_avg_ += (dt_s / (kRecoveryAverage_s + dt_s)) * (disagree - disagree_avg_);
-    if (rad2deg(disagree_avg_.norm()) < c.recovery_tilt_deg / 3) recovering_ = false;
+    const Eigen::Vector3d g_hat = gravity_imu.normalized();
+    recovering_ =
+        c.recovery_average_s > 0 && rad2deg(up_imu.cross(g_hat).norm()) > c.recovery_tilt_deg;
+    if (recovering_) {
+      madgwick_.set_orientation(level_to(g_hat));
+      recovery_start_us_ = t_us;
+      recovery_end_us_ = t_us + static_cast<std::int64_t>(c.recovery_average_s * 1e6);
+    }
+  } else if (recovering_ && t_us >= recovery_end_us_) {
+    recovering_ = false;
+  } else if (recovering_ && gravity_imu.norm() > 0) {
+    const double since_s = double(t_us - recovery_start_us_) * 1e-6;
+    const double share = dt_s / (since_s + dt_s);
+    const Eigen::Quaterniond q = madgwick_.orientation();
+    const Eigen::Quaterniond to_up =
+        Eigen::Quaterniond::FromTwoVectors(q * gravity_imu.normalized(), Eigen::Vector3d::UnitZ());
+    madgwick_.set_orientation(
+        (Eigen::Quaterniond::Identity().slerp(share, to_up) * q).normalized());
   }
-  return recovering_ ? std::max(c.madgwick_beta, c.recovery_beta) : c.madgwick_beta;
+  return recovering_ ? 0.0 : c.madgwick_beta;
+}
+
+// The attitude whose up is the accelerometer's gravity direction (IMU frame): the smallest
+// rotation between the two up axes. The accelerometer says nothing about the heading, and the
+// smallest rotation is the smallest missed rotation that explains the disagreement. (Keeping the
+// forward axis's heading instead was tried: right for a tilt that mixes pitch and roll, wrong by
+// 7 deg where a gap hid 50 deg of pitch change in the independent world's trench.)
+Eigen::Quaterniond Odometry::level_to(const Eigen::Vector3d& gravity_dir_imu) const {
+  const Eigen::Quaterniond q = madgwick_.orientation();
+  const Eigen::Vector3d up_imu = q.conjugate() * Eigen::Vector3d::UnitZ();
+  return (q * Eigen::Quaterniond::FromTwoVectors(gravity_dir_imu, up_imu)).normalized();
 }
 
 Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
@@ -481,7 +491,7 @@ void Odometry::enter_transition(ScanState& s) {
   in_transition_ = false;
   if (carry_over_gap(s, was_in)) return;
   // Only with an attitude that can carry the velocity: not while it recovers from an IMU gap
-  // (imu.recovery_beta; it turns fast without the vehicle tilting), and not while the gyro
+  // (imu.recovery_average_s; it turns without the vehicle tilting), and not while the gyro
   // bias is unknown (a moving start before its first rest: 2 deg of roll error left the guard
   // at 4.77 % KITTI 2-D on the moving-start reliability run, 0.79 % without it).
   if (!transition_guard() || !have_pose_ || !velocity_known_ || recovering_ || bias_pending_)

@@ -38,27 +38,31 @@ struct ImuConfig {
   /// against the truth: 0.01 -> 0.002 took the pitch std from 0.33 to 0.15 deg on tiro's orange
   /// and from 0.36 to 0.11 deg in the independent ditch (docs/benchmark.md). Range 0..0.5.
   double madgwick_beta = 0.002;
-  /// Madgwick gain while the attitude recovers from an IMU gap, rad/s. A gap is bridged by
-  /// extrapolating the rates on either side; over the foot of the 26 deg ramp of tiro's winter
-  /// quarry a 2 s gap left 20 deg of pitch and 10 deg of roll, which madgwick_beta
-  /// (0.11 deg/s) takes minutes to remove. Default 0.1 (5.7 deg/s). 0 turns the recovery off
-  /// (no tilt reset either, recovery_tilt_deg). 0..1.
-  double recovery_beta = 0.1;
-  /// Seconds after a gap within which the recovery runs: its test comes 3 accel_lowpass_s after
-  /// the gap, and it ends here at the latest. Default 10 (the 20 deg above took 4 s). 0..120.
-  double recovery_s = 10.0;
-  /// The recovery applies when, once the accelerometer's low-pass has settled after the gap
-  /// (3 accel_lowpass_s), its gravity direction (compensated as Madgwick takes it) disagrees
-  /// with the bridged attitude by more than this, deg: the tilt is set to the accelerometer's
-  /// there and then (with recovery_beta > 0), and recovery_beta removes what vehicle
-  /// acceleration left in that reading until the disagreement, averaged over 1 s from the one
-  /// before the reset, is under a third of this (the gain alone took 3.5 s to remove 20 deg,
-  /// the scans of those seconds registering with it; the reset alone left 1.4 deg for 20 s). One
-  /// test per gap, not a standing one: where the bridge was good, a high gain only follows the
-  /// vehicle acceleration the compensation missed (a gap on the ramp of the same quarry left 0.2
-  /// deg; a blind 10 s recovery then gave 4-6 deg of pitch error at the ramp's foot). Default 3.
-  /// 0.5..45.
+  /// After an IMU gap the attitude is tested once, when the accelerometer's low-pass has
+  /// settled on the samples after it (3 accel_lowpass_s): if its gravity direction (compensated
+  /// as Madgwick takes it) disagrees with the bridged attitude by more than this, deg, the tilt
+  /// is reset to the accelerometer's and recovers over recovery_average_s. Why: a gap is bridged
+  /// by extrapolating the rates on either side, and over the foot of the 26 deg ramp of tiro's
+  /// winter quarry a 2 s gap left 20 deg of pitch and 10 deg of roll, which madgwick_beta
+  /// (0.11 deg/s) takes minutes to remove. One test per gap, not a standing one: where the
+  /// bridge was good, a recovery only follows the vehicle acceleration the compensation missed
+  /// (a gap on the ramp of the same quarry left 0.2 deg; a blind 10 s recovery at a high gain
+  /// then gave 4-6 deg of pitch error at the ramp's foot). Default 3. 0.5..45.
   double recovery_tilt_deg = 3.0;
+  /// Span of the recovery after a tilt reset, s. The reset takes one low-passed reading, which
+  /// holds whatever vehicle acceleration the compensation missed (0.2 m/s^2 is 1.2 deg). Over
+  /// this span the tilt follows the running mean of the accelerometer's gravity direction since
+  /// the reset (each sample moves it by dt over the time since the reset), with the gyro alone
+  /// carrying it otherwise; then madgwick_beta takes over. The offset a gap leaves is constant in
+  /// the world frame while the gyro carries the attitude, and the vehicle's acceleration averages
+  /// out of the mean: a speed error of 0.3 m/s over 4 s is 0.4 deg. Before, a gain of 0.1 rad/s
+  /// followed the compensated accelerometer until it agreed, and that followed the jumpy
+  /// along-track acceleration of the first registrations after the gap (pitch error swinging to
+  /// -7 deg, then 2 deg left for 20 s). Over 2 s gaps at 6 places in each of 5 seeds of tiro's
+  /// winter quarry and of the independent ditch, the rms tilt error 2-25 s after the gap went from
+  /// a median of 1.72 to 0.80 deg and of 0.59 to 0.35 deg (docs/benchmark.md, session 17).
+  /// Default 4 (chosen before measuring). 0 turns the recovery off (no reset either). 0..60.
+  double recovery_average_s = 4.0;
   /// While the gyro bias is unknown (a moving start, before the first rest period), the part
   /// of it that would tilt the attitude without bound is learned from the accelerometer: an
   /// integral term on the angle between the attitude's up and the gravity reference beyond
@@ -364,6 +368,7 @@ class Odometry : public OdometryMethod {
   void learn_tilt_bias(const Eigen::Vector3d& up_imu, const Eigen::Vector3d& gravity_imu,
                        double dt_s);
   /// The Madgwick gain for the sample at t_us; after an IMU gap it may reset the tilt.
+  Eigen::Quaterniond level_to(const Eigen::Vector3d& gravity_dir_imu) const;
   double recover_after_gap(std::int64_t t_us, double dt_s, const Eigen::Vector3d& up_imu,
                            const Eigen::Vector3d& gravity_imu);
   Eigen::Vector3d imu_dv_at(std::int64_t t_us) const;  ///< imu_dv_ interpolated at t_us
@@ -399,12 +404,11 @@ class Odometry : public OdometryMethod {
   std::int64_t gap_start_us_ = 0, gap_end_us_ = 0;  ///< the latest IMU gap
   std::int64_t previous_gap_end_us_ = 0;            ///< the end of the one before
   int gaps_ = 0;
-  /// End of the window after an IMU gap in which the attitude may recover (imu.recovery_s).
-  std::int64_t recovery_end_us_ = 0;
   std::int64_t recovery_check_us_ = 0;  ///< when the attitude is tested after the gap
   bool recovery_armed_ = false;         ///< that test is still to come
-  bool recovering_ = false;             ///< the recovery gain is on
-  Eigen::Vector3d disagree_avg_ = Eigen::Vector3d::Zero();  ///< accelerometer vs attitude, rad
+  bool recovering_ = false;             ///< the tilt follows the running mean (recover_after_gap)
+  std::int64_t recovery_start_us_ = 0;  ///< the tilt reset after the last gap
+  std::int64_t recovery_end_us_ = 0;    ///< its end (imu.recovery_average_s)
   // Moving start: the gyro bias comes from the first later rest period.
   bool bias_pending_ = false;
   bool moving_checked_ = false;

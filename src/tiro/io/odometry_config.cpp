@@ -115,8 +115,8 @@ void validate(const OdometryConfig& c) {
   req(c.imu.velocity_max_accel_m_s2 >= 0.5 && c.imu.velocity_max_accel_m_s2 <= 20,
       "imu.velocity_max_accel_m_s2 must be in 0.5..20");
   req(c.imu.madgwick_beta >= 0 && c.imu.madgwick_beta <= 10, "imu.madgwick_beta must be in 0..10");
-  req(c.imu.recovery_beta >= 0 && c.imu.recovery_beta <= 1, "imu.recovery_beta must be in 0..1");
-  req(c.imu.recovery_s >= 0 && c.imu.recovery_s <= 120, "imu.recovery_s must be in 0..120");
+  req(c.imu.recovery_average_s >= 0 && c.imu.recovery_average_s <= 60,
+      "imu.recovery_average_s must be in 0..60");
   req(c.imu.recovery_tilt_deg >= 0.5 && c.imu.recovery_tilt_deg <= 45,
       "imu.recovery_tilt_deg must be in 0.5..45");
   req(c.imu.unknown_bias_gain >= 0 && c.imu.unknown_bias_gain <= 0.1,

@@ -26,9 +26,8 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
                                               {"none", OrientationSource::kNone}});
     s.field("static_window_s", c.imu.static_window_s);
     s.field("madgwick_beta", c.imu.madgwick_beta);
-    s.field("recovery_beta", c.imu.recovery_beta);
-    s.field("recovery_s", c.imu.recovery_s);
     s.field("recovery_tilt_deg", c.imu.recovery_tilt_deg);
+    s.field("recovery_average_s", c.imu.recovery_average_s);
     s.field("unknown_bias_gain", c.imu.unknown_bias_gain);
     s.field("compensate_acceleration", c.imu.compensate_acceleration);
     s.field("accel_window_s", c.imu.accel_window_s);
