@@ -381,8 +381,15 @@ double Odometry::recover_after_gap(std::int64_t t_us, double dt_s, const Eigen::
     const Eigen::Vector3d g_hat = gravity_imu.normalized();
     recovering_ =
         c.recovery_average_s > 0 && rad2deg(up_imu.cross(g_hat).norm()) > c.recovery_tilt_deg;
+    // The smallest rotation that turns the estimated up onto the accelerometer's: the smallest
+    // missed rotation that explains the disagreement (the accelerometer says nothing of the
+    // heading). Keeping the forward axis's heading instead was tried: right for a hidden tilt
+    // that mixes pitch and roll, 7 deg wrong where a gap hid 50 deg of pitch change in the
+    // independent world's trench.
     if (recovering_) {
-      madgwick_.set_orientation(level_to(g_hat));
+      madgwick_.set_orientation(
+          (madgwick_.orientation() * Eigen::Quaterniond::FromTwoVectors(g_hat, up_imu))
+              .normalized());
       recovery_start_us_ = t_us;
       recovery_end_us_ = t_us + static_cast<std::int64_t>(c.recovery_average_s * 1e6);
     }
@@ -398,17 +405,6 @@ double Odometry::recover_after_gap(std::int64_t t_us, double dt_s, const Eigen::
         (Eigen::Quaterniond::Identity().slerp(share, to_up) * q).normalized());
   }
   return recovering_ ? 0.0 : c.madgwick_beta;
-}
-
-// The attitude whose up is the accelerometer's gravity direction (IMU frame): the smallest
-// rotation between the two up axes. The accelerometer says nothing about the heading, and the
-// smallest rotation is the smallest missed rotation that explains the disagreement. (Keeping the
-// forward axis's heading instead was tried: right for a tilt that mixes pitch and roll, wrong by
-// 7 deg where a gap hid 50 deg of pitch change in the independent world's trench.)
-Eigen::Quaterniond Odometry::level_to(const Eigen::Vector3d& gravity_dir_imu) const {
-  const Eigen::Quaterniond q = madgwick_.orientation();
-  const Eigen::Vector3d up_imu = q.conjugate() * Eigen::Vector3d::UnitZ();
-  return (q * Eigen::Quaterniond::FromTwoVectors(gravity_dir_imu, up_imu)).normalized();
 }
 
 Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {

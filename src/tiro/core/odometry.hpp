@@ -368,7 +368,6 @@ class Odometry : public OdometryMethod {
   void learn_tilt_bias(const Eigen::Vector3d& up_imu, const Eigen::Vector3d& gravity_imu,
                        double dt_s);
   /// The Madgwick gain for the sample at t_us; after an IMU gap it may reset the tilt.
-  Eigen::Quaterniond level_to(const Eigen::Vector3d& gravity_dir_imu) const;
   double recover_after_gap(std::int64_t t_us, double dt_s, const Eigen::Vector3d& up_imu,
                            const Eigen::Vector3d& gravity_imu);
   Eigen::Vector3d imu_dv_at(std::int64_t t_us) const;  ///< imu_dv_ interpolated at t_us
