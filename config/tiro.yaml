@@ -25,6 +25,7 @@ imu:
   max_gap_s: 0.05                  # longer IMU steps are gaps: bridged, reported, wider yaw prior
   gap_yaw_sigma_deg_per_s: 1       # heading uncertainty per second of IMU gap
   gap_prior_translation: true      # scans over an IMU gap: translation from the velocity before it, heading from the registration
+  gap_heading_from_map: true       # after a tilt reset: undo what the scans over the gap put into the submaps, heading from the map before it
   max_static_radar_motion_m: 0.3   # radar rest test in the static window (moving start)
   online_yaw_bias: false           # up-axis gyro bias from the heading innovations (Kalman)
   gyro_noise_density_rad_s_sqrt_hz: 6.17e-05  # VN-100 (Kalibr): the static window's bias error

@@ -469,6 +469,52 @@ TEST(SubmapStore, StickyKeepsThePreviousSubmapWhileItIsCompatible) {
   EXPECT_EQ(plain.lookup(query, 0)->id, b2);
 }
 
+TEST(SubmapStore, WhatTheScansOverAnImuGapInsertedIsUndoneOnlyWhenAnOlderSubmapIsNear) {
+  SubmapConfig cfg;
+  const std::vector<Eigen::Vector3d> pts = {{10, 0, 0}};
+  const std::vector<Eigen::Vector3d> more = {{10, 0, 0}, {0, 10, 0}, {-10, 0, 0}};
+  const auto pose = [](double x_m, double pitch_deg) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() << x_m, 0, 0;
+    T.linear() = Eigen::AngleAxisd(deg2rad(pitch_deg), Eigen::Vector3d::UnitY()).toRotationMatrix();
+    return T;
+  };
+  const auto build = [&](SubmapStore& store) {
+    store.insert(nullptr, pose(0, 1), pts);
+    store.insert(nullptr, pose(25, 20), pts);
+    store.begin_checkpoint();
+    Submap* ramp = store.lookup(pose(26, 20));
+    EXPECT_EQ(store.insert(ramp, pose(26, 20), more), 1);  // extends the ramp's submap
+    store.insert(nullptr, pose(33, 15), pts);              // starts new ones
+    store.insert(nullptr, pose(34, 18), pts);
+  };
+  SubmapStore store(cfg, 1.0);
+  build(store);
+  ASSERT_EQ(store.size(), 4u);
+  // The heading reference after a tilt reset: the submap nearest the scan's tilt within the
+  // fallback radius, although others at another tilt are nearer (35 m against 1-10 m).
+  const Eigen::Isometry3d query = pose(35, 0);
+  EXPECT_EQ(store.lookup_level_with(query)->id, 0);
+  EXPECT_TRUE(store.roll_back(query));
+  ASSERT_EQ(store.size(), 2u);
+  EXPECT_EQ(store.lookup_fallback(query)->id, 1);
+  EXPECT_EQ(store.lookup_fallback(query)->search_index().points().size(), 1u);  // as it was
+  EXPECT_EQ(store.lookup_fallback(query)->scans, 1);
+  EXPECT_EQ(store.insert(nullptr, query, pts), 4);  // ids are not reused
+  // Far from every older submap nothing is undone: the run would have nothing to register to.
+  SubmapStore far(cfg, 1.0);
+  build(far);
+  EXPECT_FALSE(far.roll_back(pose(70, 0)));
+  EXPECT_EQ(far.size(), 4u);
+  EXPECT_FALSE(far.checkpoint_open());
+  // Without a reset the checkpoint is closed and everything stays.
+  SubmapStore kept(cfg, 1.0);
+  build(kept);
+  kept.end_checkpoint();
+  EXPECT_FALSE(kept.roll_back(query));
+  EXPECT_EQ(kept.size(), 4u);
+}
+
 TEST(Deskew, TranslationLetsTheRegistrationRecoverThePoseAtTheSweepStart) {
   // A radar at 5 m/s sweeps 200 fixed scatterers once in 0.25 s, starting at the map origin.
   // Each scatterer is stamped when the beam passes it. Registered against the scatterers

@@ -349,6 +349,21 @@ double tilt_error_rms_deg(const std::string& run_name, double t0_s, double t1_s)
   }
   return n > 0 ? std::sqrt(sum / n) : std::numeric_limits<double>::quiet_NaN();
 }
+
+// Mean heading error (estimate minus truth) over [t0, t1], deg. Only differences of it mean
+// anything: the two world frames differ by a constant yaw.
+double mean_heading_error_deg(const std::string& run_name, double t0_s, double t1_s) {
+  const Trajectory gt = *quarry().ground_truth();
+  double sum = 0;
+  int n = 0;
+  for (const auto& p : estimate_of(run_name)) {
+    if (p.t_s < t0_s || p.t_s > t1_s) continue;
+    sum += rad2deg(wrap_angle(heading_of(p.T_world_body.linear()) -
+                              heading_of(pose_near(gt, p.t_s).T_world_body.linear())));
+    ++n;
+  }
+  return n > 0 ? sum / n : std::numeric_limits<double>::quiet_NaN();
+}
 }  // namespace
 
 TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
@@ -373,12 +388,11 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // after it. With madgwick_beta 0.002 and no recovery that error stayed for minutes (3.46 %
   // against 1.72 % clean); with a recovery gain of 0.1 rad/s it was gone within 4 s (2.86 %); with
   // the tilt reset at the recovery test and imu.gap_prior_translation, within 0.3 s, and the
-  // displacement over the gap is half as wrong (3.12 % here; 3.04 % with the recovery gain, 3.17 %
-  // before the along-track window restarted after the carried scans; one run swings by a third;
-  // over 18 gaps in 3 seeds the median went 1.43 -> 1.23 %, docs/benchmark.md session 15). Earlier,
-  // before the acceleration-compensated, low-passed attitude: 4.14 % against 2.69 % clean (on one
-  // 90 s run these swing by a third between variants of the attitude filter). Asserted: no
-  // divergence (within 2.5x clean).
+  // displacement over the gap is half as wrong (3.12 %; 3.04 % with the recovery gain, 3.17 %
+  // before the along-track window restarted after the carried scans; over 18 gaps in 3 seeds the
+  // median went 1.43 -> 1.23 %, docs/benchmark.md session 15). But the heading stayed 3.4 deg off
+  // (below); with imu.gap_heading_from_map 0.69 %. Earlier, before the acceleration-compensated,
+  // low-passed attitude: 4.14 % against 2.69 % clean. Asserted: the bound, as at 40 s.
   std::int64_t gap_from = 0;
   double best = -1;
   for (std::size_t i = 0; i < imu.size(); i += 20) {
@@ -395,7 +409,7 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   const auto held = run(turn, "gap_held", false, "imu:\n  gap_yaw_sigma_deg_per_s: 0.01\n");
   std::printf("gap in the turn at %.1f s: %.2f %% (without the widened yaw prior %.2f %%)\n",
               (gap_from - t_start) * 1e-6, t_err_2d(widened), t_err_2d(held));
-  EXPECT_LE(t_err_2d(widened), 2.5 * t_err_2d(clean));
+  EXPECT_LE(t_err_2d(widened), 1.5 * t_err_2d(clean));
   EXPECT_LE(t_err_2d(held), 4.0 * t_err_2d(clean));
 
   // imu.gap_prior_translation: over the gap the scans take the velocity from before it, not
@@ -413,7 +427,8 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // the carried positions and the first registered ones (1.3-1.4 m/s^2 at the switch, during
   // the recovery gain): 3.30 deg then, 1.96 deg with the window restarted after them. The gain
   // still followed the jumpy along-track acceleration of the first registrations (pitch error
-  // swinging to -7 deg, then 2 deg left for 20 s); imu.recovery_average_s's running mean: 1.04.
+  // swinging to -7 deg, then 2 deg left for 20 s); imu.recovery_average_s's running mean: 1.04,
+  // and 0.50 with imu.gap_heading_from_map.
   const double gap_end_s = gap_from * 1e-6 + 2.0;
   const double before_deg = tilt_error_rms_deg("gap_turn", gap_from * 1e-6 - 4, gap_from * 1e-6);
   const double after_deg = tilt_error_rms_deg("gap_turn", gap_end_s + 2, gap_end_s + 25);
@@ -421,6 +436,22 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
               before_deg, after_deg);
   EXPECT_LT(before_deg, 0.5);
   EXPECT_LT(after_deg, 1.4);
+
+  // The heading it leaves. The scans over the gap (levelled with 20 deg of pitch error) and the
+  // tilt reset turned it by 3.3 deg, and the submaps those scans started kept that to the end of
+  // the run. With imu.gap_heading_from_map their inserts are undone and the first scan after the
+  // gap takes its heading from the map from before it: -1.26 deg.
+  const double heading_deg =
+      mean_heading_error_deg("gap_turn", gap_end_s + 10, gap_end_s + 40) -
+      mean_heading_error_deg("gap_turn", gap_from * 1e-6 - 4, gap_from * 1e-6);
+  run(turn, "gap_no_map", false, "imu:\n  gap_heading_from_map: false\n");
+  const double heading_off_deg =
+      mean_heading_error_deg("gap_no_map", gap_end_s + 10, gap_end_s + 40) -
+      mean_heading_error_deg("gap_no_map", gap_from * 1e-6 - 4, gap_from * 1e-6);
+  std::printf("heading turned by the gap: %.2f deg (%.2f deg without gap_heading_from_map)\n",
+              heading_deg, heading_off_deg);
+  EXPECT_LT(std::abs(heading_deg), 2.0);
+  EXPECT_LT(std::abs(heading_deg), 0.6 * std::abs(heading_off_deg));
 }
 
 TEST(Reliability, SessionThatStartsWhileMovingIsDetectedAndDoesNotDiverge) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 #include "tiro/core/geometry.hpp"
 
@@ -308,6 +309,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   enter_transition(s);
   d.tilt_transition = s.in_transition;
   predict(s);
+  after_tilt_reset(s);
   t = Clock::now();
   deskew(s, velocity_world_);
   d.ms_deskew = ms_since(t);
@@ -387,9 +389,15 @@ double Odometry::recover_after_gap(std::int64_t t_us, double dt_s, const Eigen::
     // that mixes pitch and roll, 7 deg wrong where a gap hid 50 deg of pitch change in the
     // independent world's trench.
     if (recovering_) {
+      const Eigen::Matrix3d R_imu_base = cfg_.T_base_imu.linear().transpose();
+      const double heading_before =
+          heading_of(madgwick_.orientation().toRotationMatrix() * R_imu_base);
       madgwick_.set_orientation(
           (madgwick_.orientation() * Eigen::Quaterniond::FromTwoVectors(g_hat, up_imu))
               .normalized());
+      tilt_reset_ = true;
+      reset_heading_rad_ = wrap_angle(
+          heading_of(madgwick_.orientation().toRotationMatrix() * R_imu_base) - heading_before);
       recovery_start_us_ = t_us;
       recovery_end_us_ = t_us + static_cast<std::int64_t>(c.recovery_average_s * 1e6);
     }
@@ -448,6 +456,10 @@ bool Odometry::velocity_before(std::int64_t end_us, std::int64_t not_before_us,
   return true;
 }
 
+bool Odometry::over_gap(const ScanState& s) const {
+  return gaps_ > 0 && s.t_end_us >= gap_start_us_ && s.t0_us <= recovery_check_us_;
+}
+
 // imu.gap_prior_translation: the scans over an IMU gap, and up to the attitude test after it
 // (imu.recovery_tilt_deg), see the world through the bridged attitude, which misses any tilt
 // change inside the gap (20 deg of pitch at the foot of tiro's quarry ramp). They take their
@@ -457,8 +469,7 @@ bool Odometry::carry_over_gap(ScanState& s, bool was_in) {
   if (!cfg_.imu.gap_prior_translation || cfg_.imu.source != OrientationSource::kMadgwick ||
       gaps_ == 0 || !have_pose_)
     return false;
-  const bool blind = s.t_end_us >= gap_start_us_ && s.t0_us <= recovery_check_us_;
-  if (!blind) {
+  if (!over_gap(s)) {
     carrying_gap_ = false;
     return false;
   }
@@ -544,8 +555,30 @@ void Odometry::predict(ScanState& s) const {
   s.T_est = s.T_pred;
   // An IMU gap since the previous scan (or reaching into this sweep) makes the IMU's heading an
   // extrapolation: the registration gets a wider yaw prior for these scans.
-  if (gaps_ > 0 && gap_end_us_ > t_prev_us_ && gap_start_us_ <= s.t_end_us)
+  if (gaps_ > 0 && gap_end_us_ > t_prev_us_ && gap_start_us_ <= s.t_end_us) {
     s.imu_gap_s = double(gap_end_us_ - gap_start_us_) * 1e-6;
+    s.yaw_sigma_deg = cfg_.imu.gap_yaw_sigma_deg_per_s * s.imu_gap_s;
+  }
+}
+
+// After a tilt reset (recover_after_gap), the first scan past the gap (imu.gap_heading_from_map).
+// The scans over the gap were levelled with the bridged attitude, and the reset turned the
+// heading too (by about pitch x roll of the error it removed); what they put into the submaps is
+// undone, so that this scan registers to the map from before the gap, with a yaw prior as wide
+// as the gap and the reset may have turned the heading. Its translation stays the prior's: that
+// map may lie at another tilt, and it gives the heading but not the distance.
+void Odometry::after_tilt_reset(ScanState& s) {
+  if (over_gap(s)) return;
+  const bool reset = std::exchange(tilt_reset_, false);
+  if (!submaps_.checkpoint_open()) return;
+  if (reset && cfg_.imu.gap_heading_from_map && have_pose_ && submaps_.roll_back(s.T_pred)) {
+    s.after_reset = true;
+    const double gap_s = double(gap_end_us_ - gap_start_us_) * 1e-6;
+    s.imu_gap_s = std::max(s.imu_gap_s, gap_s);
+    s.yaw_sigma_deg = std::max(s.yaw_sigma_deg, std::hypot(cfg_.imu.gap_yaw_sigma_deg_per_s * gap_s,
+                                                           rad2deg(reset_heading_rad_)));
+  }
+  submaps_.end_checkpoint();
 }
 
 // 3-D deskew (Sec. III): every point into the radar frame at the earliest azimuth, with the
@@ -560,6 +593,12 @@ void Odometry::deskew(ScanState& s, const Eigen::Vector3d& velocity_world_m_s) c
 // No match: the paper resets the velocity; see NoSubmapPolicy for the fallback.
 void Odometry::find_submap(ScanState& s, ScanDiagnostics& d) {
   s.submap = submaps_.lookup(s.T_pred, last_submap_id_);
+  // After a tilt reset the heading is corrected against the map from before the gap: a submap
+  // nearer the scan's own tilt, farther off, gives a better heading than a near one at another.
+  if (!s.submap && s.after_reset) {
+    s.submap = submaps_.lookup_level_with(s.T_pred);
+    s.fallback = s.submap != nullptr;
+  }
   if (!s.submap && have_pose_ && cfg_.on_no_submap == NoSubmapPolicy::kNearestWithTiltFilter) {
     s.submap = submaps_.lookup_fallback(s.T_pred);
     s.fallback = s.submap != nullptr;
@@ -606,8 +645,7 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
   IcpConfig icp_cfg = cfg_.icp;
   if (s.imu_gap_s > 0) {
     d.imu_gap_s = s.imu_gap_s;
-    icp_cfg.prior_sigma_yaw_deg =
-        std::max(icp_cfg.prior_sigma_yaw_deg, cfg_.imu.gap_yaw_sigma_deg_per_s * s.imu_gap_s);
+    icp_cfg.prior_sigma_yaw_deg = std::max(icp_cfg.prior_sigma_yaw_deg, s.yaw_sigma_deg);
     icp_cfg.max_correction_deg =
         std::max(icp_cfg.max_correction_deg, 3.0 * icp_cfg.prior_sigma_yaw_deg);
   }
@@ -633,9 +671,11 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
   }
   // A submap at another tilt gives the heading but not the distance (SubmapConfig).
   // So does a registration while the tilt changes fast (imu.transition_tilt_deg).
-  if (s.icp.success && (s.in_transition || (s.fallback && cfg_.submaps.fallback_prior_translation &&
-                                            Eigen::AngleAxisd(s.R_tilt).angle() >
-                                                deg2rad(cfg_.submaps.theta_tilt_deg))))
+  // And so does the heading-only registration after a tilt reset (after_tilt_reset).
+  if (s.icp.success &&
+      (s.in_transition || s.after_reset ||
+       (s.fallback && cfg_.submaps.fallback_prior_translation &&
+        Eigen::AngleAxisd(s.R_tilt).angle() > deg2rad(cfg_.submaps.theta_tilt_deg))))
     s.icp.T_target_source.translation() = prediction.translation();
   d.icp_iterations = s.icp.iterations;
   d.icp_correspondences = s.icp.correspondences;
@@ -764,7 +804,8 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
     // the window of registered positions starts again after them. Differencing across the
     // switch back to registration gave 1.3-1.4 m/s^2 of along-track acceleration, just when
     // the recovery gain follows the accelerometer (the ramp's foot of the reliability run).
-    const bool carried = s.in_transition && carrying_gap_;
+    // So is the translation of the first scan after a tilt reset (after_tilt_reset).
+    const bool carried = (s.in_transition && carrying_gap_) || s.after_reset;
     update_along_track_accel(registered && !carried ? &s.T_est : nullptr, s.t0_us);
     if (d.status == ScanStatus::kNoSubmap) {
       // The paper's conservative reset: no registration, so the pose holds and v = 0.
@@ -807,6 +848,8 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   std::vector<Eigen::Vector3d> merged;
   merged.reserve(s.points.size());
   for (const auto& p : s.points) merged.push_back(p.p);
+  // What the scans over an IMU gap insert may be undone (after_tilt_reset).
+  if (cfg_.imu.gap_heading_from_map && over_gap(s)) submaps_.begin_checkpoint();
   d.inserted_submap = submaps_.insert(s.submap, s.T_est, merged);
   last_submap_id_ = d.inserted_submap;
   d.submaps = static_cast<int>(submaps_.size());

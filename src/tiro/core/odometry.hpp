@@ -193,6 +193,20 @@ struct ImuConfig {
   /// and 1.48 -> 1.19 %, the worst ratio to the gapless run 2.9 -> 2.2 and 15 -> 4.3
   /// (docs/benchmark.md, session 15). Default true.
   bool gap_prior_translation = true;
+  /// After an IMU gap whose attitude test reset the tilt (recovery_tilt_deg), what the scans over
+  /// the gap put into the submaps is undone, and the first scan after it registers to the map
+  /// from before the gap (the submap nearest its tilt within submaps.fallback_radius_m) with a
+  /// yaw prior widened by the gap (gap_yaw_sigma_deg_per_s) and by how far the reset turned the
+  /// heading; it keeps the prior's translation. Why: those scans were levelled with an attitude up
+  /// to 20 deg off, and the reset's smallest rotation turns the heading by about pitch x roll of
+  /// the error it removes; the submaps they started carried both into every later registration
+  /// (a 2 s gap at the foot of tiro's quarry ramp: 3.3 deg of heading error to the end of the
+  /// run, KITTI 2-D 3.12 %; with this 1.3 deg and 0.69 %, clean run 1.72 %). Over 2 s gaps at 6
+  /// places in each of 5 seeds of tiro's winter quarry and of the independent ditch, KITTI 2-D
+  /// median 1.08 -> 1.05 % and 0.89 -> 0.85 %, 3-D 1.49 -> 1.46 % and 1.43 -> 1.33 %; on 2
+  /// held-out seeds of each, 2-D 1.30 -> 0.98 %, 3-D 1.64 -> 1.45 % (docs/benchmark.md, session
+  /// 18). Nothing changes where no reset happens. Default true.
+  bool gap_heading_from_map = true;
   /// Online estimate of the gyro bias along the body's up axis: a Kalman filter on the heading
   /// innovation, what the registration's pairs alone say against the gyro-propagated heading
   /// (IcpResult). Why: the yaw prior holds the heading to the gyro (icp.prior_sigma_yaw_deg), so
@@ -329,7 +343,9 @@ class Odometry : public OdometryMethod {
     Eigen::Matrix3d R_tilt = Eigen::Matrix3d::Identity();          ///< roll/pitch part of q_r
     IcpResult icp;
     Eigen::Isometry3d T_est = Eigen::Isometry3d::Identity();  ///< estimated T_world_radar(t0)
-    double imu_gap_s = 0;  ///< an IMU gap overlapped this sweep: its yaw prior is widened
+    double imu_gap_s = 0;      ///< an IMU gap overlapped this sweep: its yaw prior is widened
+    double yaw_sigma_deg = 0;  ///< that widened yaw prior (0: icp.prior_sigma_yaw_deg), deg
+    bool after_reset = false;  ///< the first scan after a tilt reset (after_tilt_reset)
     /// Accelerometer velocity change since the previous scan (velocity filter or tilt
     /// transition only), m/s.
     Eigen::Vector3d imu_dv = Eigen::Vector3d::Zero();
@@ -339,6 +355,7 @@ class Odometry : public OdometryMethod {
   void enter_transition(ScanState& s);
   void predict(ScanState& s) const;
   void deskew(ScanState& s, const Eigen::Vector3d& velocity_world_m_s) const;
+  void after_tilt_reset(ScanState& s);
   void find_submap(ScanState& s, ScanDiagnostics& d);
   void tilt_filter(const ScanState& s, std::vector<Eigen::Vector2d>& source,
                    std::vector<double>& weights, ScanDiagnostics& d) const;
@@ -361,6 +378,8 @@ class Odometry : public OdometryMethod {
   /// The registered velocity at end_us over the lookback before it (false: too few scans).
   bool velocity_before(std::int64_t end_us, std::int64_t not_before_us,
                        Eigen::Vector3d& v_world) const;
+  /// The sweep overlaps the latest IMU gap or ends before the attitude test after it.
+  bool over_gap(const ScanState& s) const;
   /// imu.gap_prior_translation: marks the scan a transition while it lies over an IMU gap.
   bool carry_over_gap(ScanState& s, bool was_in);
   bool transition_guard() const;  ///< imu.transition_tilt_deg is on (Madgwick only)
@@ -408,6 +427,8 @@ class Odometry : public OdometryMethod {
   bool recovering_ = false;             ///< the tilt follows the running mean (recover_after_gap)
   std::int64_t recovery_start_us_ = 0;  ///< the tilt reset after the last gap
   std::int64_t recovery_end_us_ = 0;    ///< its end (imu.recovery_average_s)
+  bool tilt_reset_ = false;       ///< the reset happened; the first scan after the gap takes it up
+  double reset_heading_rad_ = 0;  ///< how far the reset turned the base's heading
   // Moving start: the gyro bias comes from the first later rest period.
   bool bias_pending_ = false;
   bool moving_checked_ = false;

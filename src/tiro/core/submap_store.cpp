@@ -31,6 +31,20 @@ Submap* SubmapStore::lookup_fallback(const Eigen::Isometry3d& T) {
   return closest(T, cfg_.fallback_radius_m, false);
 }
 
+Submap* SubmapStore::lookup_level_with(const Eigen::Isometry3d& T) {
+  Submap* best = nullptr;
+  double best_tilt = std::numeric_limits<double>::infinity();
+  for (auto& s : submaps_) {
+    if (!compatible(*s, T, cfg_.fallback_radius_m, false)) continue;
+    const double tilt = tilt_between(s->T_world_anchor.linear(), T.linear());
+    if (tilt < best_tilt) {
+      best_tilt = tilt;
+      best = s.get();
+    }
+  }
+  return best;
+}
+
 Submap* SubmapStore::closest(const Eigen::Isometry3d& T, double radius_m, bool check_tilt) {
   Submap* best = nullptr;
   double best_d = std::numeric_limits<double>::infinity();
@@ -43,6 +57,38 @@ Submap* SubmapStore::closest(const Eigen::Isometry3d& T, double radius_m, bool c
     }
   }
   return best;
+}
+
+void SubmapStore::begin_checkpoint() {
+  if (checkpoint_open()) return;
+  checkpoint_first_id_ = next_id_;
+  saved_.clear();
+}
+
+void SubmapStore::end_checkpoint() {
+  checkpoint_first_id_ = -1;
+  saved_.clear();
+}
+
+bool SubmapStore::roll_back(const Eigen::Isometry3d& T) {
+  if (!checkpoint_open()) return false;
+  const bool older_near = std::any_of(submaps_.begin(), submaps_.end(), [&](const auto& s) {
+    return before_checkpoint(*s) && compatible(*s, T, cfg_.fallback_radius_m, false);
+  });
+  if (older_near) {
+    submaps_.erase(std::remove_if(submaps_.begin(), submaps_.end(),
+                                  [&](const auto& s) { return !before_checkpoint(*s); }),
+                   submaps_.end());
+    for (auto& saved : saved_)
+      for (auto& s : submaps_)
+        if (s->id == saved.id) {
+          s->grid = std::move(saved.grid);
+          s->scans = saved.scans;
+          s->index.reset();
+        }
+  }
+  end_checkpoint();
+  return older_near;
 }
 
 int SubmapStore::insert(Submap* matched, const Eigen::Isometry3d& T,
@@ -58,6 +104,10 @@ int SubmapStore::insert(Submap* matched, const Eigen::Isometry3d& T,
     target = s.get();
     submaps_.push_back(std::move(s));
   }
+  if (checkpoint_open() && before_checkpoint(*target) &&
+      std::none_of(saved_.begin(), saved_.end(),
+                   [&](const Saved& m) { return m.id == target->id; }))
+    saved_.push_back({target->id, target->grid, target->scans});
   const Eigen::Isometry3d T_anchor_radar = target->T_world_anchor.inverse() * T;
   for (const auto& p : pts) target->grid.add((T_anchor_radar * p).head<2>());
   target->index.reset();

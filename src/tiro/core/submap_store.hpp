@@ -66,12 +66,25 @@ class SubmapStore {
   /// The fallback of NoSubmapPolicy::kNearestWithTiltFilter: the closest submap within
   /// fallback_radius_m, whatever its tilt, or nullptr.
   Submap* lookup_fallback(const Eigen::Isometry3d& T_world_radar);
+  /// The submap within fallback_radius_m whose tilt is closest to the pose's, or nullptr.
+  Submap* lookup_level_with(const Eigen::Isometry3d& T_world_radar);
   /// Merges points (radar frame at T_world_radar) into `matched` when the pose is still within
   /// r_submap and theta_tilt of its anchor; otherwise starts a new submap there.
   /// Returns the id of the submap that received the scan.
   int insert(Submap* matched, const Eigen::Isometry3d& T_world_radar,
              const std::vector<Eigen::Vector3d>& points_radar);
   std::size_t size() const { return submaps_.size(); }
+  /// Marks the store as it is now, so that what is inserted after may be undone (the scans over
+  /// an IMU gap, levelled with a bridged attitude): later inserts keep a copy of each older
+  /// submap they first extend. A checkpoint already open is kept.
+  void begin_checkpoint();
+  bool checkpoint_open() const { return checkpoint_first_id_ >= 0; }
+  /// Undoes every insert since the checkpoint (submaps started since are dropped, extended ones
+  /// restored), but only if an older submap lies within fallback_radius_m of T_world_radar to
+  /// register against; returns whether it did. The checkpoint is closed either way.
+  bool roll_back(const Eigen::Isometry3d& T_world_radar);
+  /// Closes the checkpoint, keeping what was inserted.
+  void end_checkpoint();
   const SubmapConfig& config() const { return cfg_; }
 
  private:
@@ -79,10 +92,23 @@ class SubmapStore {
   bool compatible(const Submap& s, const Eigen::Isometry3d& T_world_radar, double radius_m,
                   bool check_tilt) const;
   Submap* closest(const Eigen::Isometry3d& T_world_radar, double radius_m, bool check_tilt);
+  /// A submap from before the open checkpoint (every submap, with none open).
+  bool before_checkpoint(const Submap& s) const {
+    return checkpoint_first_id_ < 0 || s.id < checkpoint_first_id_;
+  }
   SubmapConfig cfg_;
   double voxel_m_;
   int next_id_ = 0;
   std::vector<std::unique_ptr<Submap>> submaps_;
+  /// The open checkpoint: the first id started after it (-1: none), and the older submaps
+  /// extended since, as they were.
+  int checkpoint_first_id_ = -1;
+  struct Saved {
+    int id;
+    VoxelGrid2D grid;
+    int scans;
+  };
+  std::vector<Saved> saved_;
 };
 
 }  // namespace tiro
