@@ -494,7 +494,7 @@ TEST(SubmapStore, WhatTheScansOverAnImuGapInsertedIsUndoneOnlyWhenAnOlderSubmapI
   // The heading reference after a tilt reset: the submap nearest the scan's tilt within the
   // fallback radius, although others at another tilt are nearer (35 m against 1-10 m).
   const Eigen::Isometry3d query = pose(35, 0);
-  EXPECT_EQ(store.lookup_level_with(query)->id, 0);
+  EXPECT_EQ(store.lookup_nearest_tilt(query)->id, 0);
   EXPECT_TRUE(store.roll_back(query));
   ASSERT_EQ(store.size(), 2u);
   EXPECT_EQ(store.lookup_fallback(query)->id, 1);

@@ -450,6 +450,7 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
       mean_heading_error_deg("gap_no_map", gap_from * 1e-6 - 4, gap_from * 1e-6);
   std::printf("heading turned by the gap: %.2f deg (%.2f deg without gap_heading_from_map)\n",
               heading_deg, heading_off_deg);
+  EXPECT_TRUE(warned(widened, "the submaps built over it were undone"));
   EXPECT_LT(std::abs(heading_deg), 2.0);
   EXPECT_LT(std::abs(heading_deg), 0.6 * std::abs(heading_off_deg));
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 #include "tiro/core/geometry.hpp"
@@ -573,6 +574,14 @@ void Odometry::after_tilt_reset(ScanState& s) {
   if (!submaps_.checkpoint_open()) return;
   if (reset && cfg_.imu.gap_heading_from_map && have_pose_ && submaps_.roll_back(s.T_pred)) {
     s.after_reset = true;
+    if (gaps_ <= 5) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "the tilt was reset after the IMU gap at t = %.3f s: the submaps built over it "
+                    "were undone, and the heading is registered to the map from before it",
+                    gap_start_us_ * 1e-6);
+      warnings_.push_back(buf);
+    }
     const double gap_s = double(gap_end_us_ - gap_start_us_) * 1e-6;
     s.imu_gap_s = std::max(s.imu_gap_s, gap_s);
     s.yaw_sigma_deg = std::max(s.yaw_sigma_deg, std::hypot(cfg_.imu.gap_yaw_sigma_deg_per_s * gap_s,
@@ -596,7 +605,7 @@ void Odometry::find_submap(ScanState& s, ScanDiagnostics& d) {
   // After a tilt reset the heading is corrected against the map from before the gap: a submap
   // nearer the scan's own tilt, farther off, gives a better heading than a near one at another.
   if (!s.submap && s.after_reset) {
-    s.submap = submaps_.lookup_level_with(s.T_pred);
+    s.submap = submaps_.lookup_nearest_tilt(s.T_pred);
     s.fallback = s.submap != nullptr;
   }
   if (!s.submap && have_pose_ && cfg_.on_no_submap == NoSubmapPolicy::kNearestWithTiltFilter) {

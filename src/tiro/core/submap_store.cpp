@@ -31,7 +31,7 @@ Submap* SubmapStore::lookup_fallback(const Eigen::Isometry3d& T) {
   return closest(T, cfg_.fallback_radius_m, false);
 }
 
-Submap* SubmapStore::lookup_level_with(const Eigen::Isometry3d& T) {
+Submap* SubmapStore::lookup_nearest_tilt(const Eigen::Isometry3d& T) {
   Submap* best = nullptr;
   double best_tilt = std::numeric_limits<double>::infinity();
   for (auto& s : submaps_) {

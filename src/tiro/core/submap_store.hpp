@@ -67,7 +67,7 @@ class SubmapStore {
   /// fallback_radius_m, whatever its tilt, or nullptr.
   Submap* lookup_fallback(const Eigen::Isometry3d& T_world_radar);
   /// The submap within fallback_radius_m whose tilt is closest to the pose's, or nullptr.
-  Submap* lookup_level_with(const Eigen::Isometry3d& T_world_radar);
+  Submap* lookup_nearest_tilt(const Eigen::Isometry3d& T_world_radar);
   /// Merges points (radar frame at T_world_radar) into `matched` when the pose is still within
   /// r_submap and theta_tilt of its anchor; otherwise starts a new submap there.
   /// Returns the id of the submap that received the scan.
