@@ -390,15 +390,16 @@ double Odometry::recover_after_gap(std::int64_t t_us, double dt_s, const Eigen::
     // that mixes pitch and roll, 7 deg wrong where a gap hid 50 deg of pitch change in the
     // independent world's trench.
     if (recovering_) {
-      const Eigen::Matrix3d R_imu_base = cfg_.T_base_imu.linear().transpose();
-      const double heading_before =
-          heading_of(madgwick_.orientation().toRotationMatrix() * R_imu_base);
+      const auto base_heading = [&] {
+        return heading_of(madgwick_.orientation().toRotationMatrix() *
+                          cfg_.T_base_imu.linear().transpose());
+      };
+      const double heading_before = base_heading();
       madgwick_.set_orientation(
           (madgwick_.orientation() * Eigen::Quaterniond::FromTwoVectors(g_hat, up_imu))
               .normalized());
       tilt_reset_ = true;
-      reset_heading_rad_ = wrap_angle(
-          heading_of(madgwick_.orientation().toRotationMatrix() * R_imu_base) - heading_before);
+      reset_heading_rad_ = wrap_angle(base_heading() - heading_before);
       recovery_start_us_ = t_us;
       recovery_end_us_ = t_us + static_cast<std::int64_t>(c.recovery_average_s * 1e6);
     }

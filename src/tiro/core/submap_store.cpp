@@ -32,25 +32,17 @@ Submap* SubmapStore::lookup_fallback(const Eigen::Isometry3d& T) {
 }
 
 Submap* SubmapStore::lookup_nearest_tilt(const Eigen::Isometry3d& T) {
-  Submap* best = nullptr;
-  double best_tilt = std::numeric_limits<double>::infinity();
-  for (auto& s : submaps_) {
-    if (!compatible(*s, T, cfg_.fallback_radius_m, false)) continue;
-    const double tilt = tilt_between(s->T_world_anchor.linear(), T.linear());
-    if (tilt < best_tilt) {
-      best_tilt = tilt;
-      best = s.get();
-    }
-  }
-  return best;
+  return closest(T, cfg_.fallback_radius_m, false, true);
 }
 
-Submap* SubmapStore::closest(const Eigen::Isometry3d& T, double radius_m, bool check_tilt) {
+Submap* SubmapStore::closest(const Eigen::Isometry3d& T, double radius_m, bool check_tilt,
+                             bool by_tilt) {
   Submap* best = nullptr;
   double best_d = std::numeric_limits<double>::infinity();
   for (auto& s : submaps_) {
     if (!compatible(*s, T, radius_m, check_tilt)) continue;
-    const double d = (s->T_world_anchor.translation() - T.translation()).norm();
+    const double d = by_tilt ? tilt_between(s->T_world_anchor.linear(), T.linear())
+                             : (s->T_world_anchor.translation() - T.translation()).norm();
     if (d < best_d) {
       best_d = d;
       best = s.get();

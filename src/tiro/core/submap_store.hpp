@@ -91,7 +91,9 @@ class SubmapStore {
   /// Anchor within radius_m of the pose and (if check_tilt) within theta_tilt of its tilt.
   bool compatible(const Submap& s, const Eigen::Isometry3d& T_world_radar, double radius_m,
                   bool check_tilt) const;
-  Submap* closest(const Eigen::Isometry3d& T_world_radar, double radius_m, bool check_tilt);
+  /// Among the compatible ones, the nearest anchor, or with by_tilt the nearest tilt.
+  Submap* closest(const Eigen::Isometry3d& T_world_radar, double radius_m, bool check_tilt,
+                  bool by_tilt = false);
   /// A submap from before the open checkpoint (every submap, with none open).
   bool before_checkpoint(const Submap& s) const {
     return checkpoint_first_id_ < 0 || s.id < checkpoint_first_id_;
