@@ -15,7 +15,8 @@ imu:
   velocity_gain: 1                 # 1 = the paper's prior; < 1 = accelerometer-carried velocity filter (experimental, see ImuConfig)
   velocity_huber_m_s: 0.3          # m/s, cap on a registration's pull in the velocity filter
   transition_tilt_deg: 0           # deg, > 0: tilt turning more than this per window = a ramp's foot or crest: translation from the prior + accelerometer (experimental)
-  transition_window_s: 1           # s, window of that tilt change (the velocity is measured over the 1.5 s before it)
+  transition_window_s: 1           # s, window of that tilt change
+  transition_lookback_s: 0         # s, > 0: a transition restarts from a fit of the positions registered over this span (vehicle frame); 0 = mean of the last 1.5 s of scan pairs
   transition_max_s: 2.5            # s, longest a transition carries the velocity; then the registration until the tilt steadies (0 = no limit)
   velocity_max_accel_m_s2: 2       # m/s^2, larger accelerometer readings are not believed (attitude off)
   max_static_gyro_std_rad_s: 0.02  # warn when the "static" window moved

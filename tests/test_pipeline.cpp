@@ -262,9 +262,10 @@ struct CrestRun {
   int fallbacks = 0, transitions = 0;
   double longest_transition_s = 0;  ///< first to last scan of the longest run of them
 };
-CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
-  auto sim_cfg = sim::make_simulator_config("quarry", "winter", 2);
-  sim_cfg.max_duration_s = 80;
+CrestRun run_quarry(unsigned seed, double duration_s,
+                    const std::function<void(OdometryConfig&)>& tweak) {
+  auto sim_cfg = sim::make_simulator_config("quarry", "winter", seed);
+  sim_cfg.max_duration_s = duration_s;
   const sim::Simulator sim(sim_cfg);
   OdometryConfig cfg;
   tweak(cfg);
@@ -310,6 +311,10 @@ CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
   return run;
 }
 
+CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
+  return run_quarry(2, 80, tweak);
+}
+
 TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   // No submap is within theta_tilt at the crest, so the scans register to the nearest one at
   // another tilt, and their points (all where the tilted beam meets the terrain, which moves with
@@ -342,6 +347,30 @@ TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
   EXPECT_EQ(off.transitions, 0);
   EXPECT_GT(on.transitions, 3);
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
+}
+
+TEST(TiltTransition, RestartVelocityFromAFitOfThePositionsOnARollingFloor) {
+  // imu.transition_lookback_s: on tiro's rolling quarry floor (winter s4) transitions follow each
+  // other every 1-2 s, and the scan pairs left between them for the 1.5 s mean were few and
+  // isolated: at 79.5 s the guard restarted from 0.24 m/s against 1.15 m/s true and carried it
+  // for 2.25 s (2.3 m lost; KITTI 2-D 3.22 % over the run, 0.59 % without the guard). The fit of
+  // the registered positions over 3 s, in the vehicle's frame, restarts within a few tenths.
+  // Measured over the first 86 s: 1.87 m of displacement error with the pair mean, 0.82 m with
+  // the fit. (Over the crest above the fit is the worse, 1.60 against 0.37 m: the vehicle speeds
+  // up there, and a 3 s fit lags; docs/benchmark.md, session 19.)
+  const auto guard = [](double lookback_s) {
+    return [lookback_s](OdometryConfig& c) {
+      c.imu.transition_tilt_deg = 3;
+      c.imu.transition_window_s = 1.0;
+      c.imu.transition_lookback_s = lookback_s;
+    };
+  };
+  const auto pairs = run_quarry(4, 86, guard(0));
+  const auto fitted = run_quarry(4, 86, guard(3));
+  std::printf("displacement error over 86 s: %.2f m with the pair mean, %.2f m with the fit\n",
+              pairs.displacement_error_m, fitted.displacement_error_m);
+  EXPECT_GT(fitted.transitions, 10);
+  EXPECT_LT(fitted.displacement_error_m, 0.5 * pairs.displacement_error_m);
 }
 
 TEST(TiltTransition, CarriesTheVelocityForAtMostTransitionMaxSeconds) {

@@ -273,6 +273,10 @@ Eigen::Matrix3d Odometry::R_world_base_imu(std::int64_t t_us) const {
   return Eigen::Matrix3d::Identity();
 }
 
+Eigen::Matrix3d Odometry::R_world_base(std::int64_t t_us) const {
+  return R_world_radar(t_us) * cfg_.T_base_radar.linear().transpose();
+}
+
 Eigen::Matrix3d Odometry::R_world_radar(std::int64_t t_us) const {
   return rot_z(yaw_correction_) * R_world_base_imu(t_us) * cfg_.T_base_radar.linear();
 }
@@ -428,13 +432,63 @@ Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
   return (1 - f) * a->second + f * b->second;
 }
 
-// The velocity at end_us, from registrations alone: consecutive pairs of scans outside any
-// transition over the kLookback_s before it, none before not_before_us (one sweep's registered
-// velocity jitters by 0.2-0.35 m/s, so several are averaged). With the positions of transition
-// scans in it, the accelerometer would feed on its own output on a rolling floor. Nothing is
-// integrated over an IMU gap, so no pair before one can be brought forward.
-bool Odometry::velocity_before(std::int64_t end_us, std::int64_t not_before_us,
-                               Eigen::Vector3d& v_world) const {
+// The velocity a tilt transition restarts from, at end_us, from registrations alone
+// (imu.transition_lookback_s): the positions
+// registered since max(end_us - lookback, not_before_us), outside any transition, fitted by least
+// squares with p(t) = p_end + integral from end_us to t of R_world_base w, w = (forward, lateral,
+// 0) constant in the vehicle's frame. With the positions of transition scans in it, the fit would
+// feed on its own output on a rolling floor. Nothing is integrated over an IMU gap, so no position
+// before one is used.
+bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
+                                      Eigen::Vector3d& v_world) const {
+  const double lookback_s = cfg_.imu.transition_lookback_s;
+  const auto begin_us =
+      std::max(end_us - static_cast<std::int64_t>(lookback_s * 1e6), not_before_us);
+  // The attitude integral runs backwards from end_us in steps of at most 50 ms (trapezoid), so
+  // the past scans are visited newest first.
+  constexpr std::int64_t kStep_us = 50'000;
+  std::int64_t t_us = end_us;
+  Eigen::Matrix3d R_t = R_world_base(end_us), A = Eigen::Matrix3d::Zero();
+  // Unknowns: the horizontal position at end_us and w's two components.
+  Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d g = Eigen::Vector4d::Zero();
+  int used = 0;
+  std::int64_t first_us = 0, last_us = 0;
+  for (auto it = past_scans_.rbegin(); it != past_scans_.rend(); ++it) {
+    if (it->t_us > end_us) continue;
+    if (it->t_us < begin_us) break;
+    while (t_us > it->t_us) {
+      const std::int64_t next_us = std::max(it->t_us, t_us - kStep_us);
+      const Eigen::Matrix3d R_next = R_world_base(next_us);
+      A -= 0.5 * (R_t + R_next) * (double(t_us - next_us) * 1e-6);
+      t_us = next_us, R_t = R_next;
+    }
+    if (it->in_transition) continue;
+    for (int row = 0; row < 2; ++row) {
+      const Eigen::Vector4d j(row == 0, row == 1, A(row, 0), A(row, 1));
+      H += j * j.transpose();
+      g += j * it->p_world(row);
+    }
+    if (used++ == 0) last_us = it->t_us;
+    first_us = it->t_us;
+  }
+  if (used < 3 || double(last_us - first_us) * 1e-6 < 0.5 * lookback_s) return false;
+  const Eigen::Vector4d x = H.ldlt().solve(g);
+  if (!x.allFinite()) return false;
+  v_world = R_world_base(end_us) * Eigen::Vector3d(x(2), x(3), 0.0);
+  return true;
+}
+
+// The velocity an IMU gap is carried with (imu.gap_prior_translation), and a transition's with
+// imu.transition_lookback_s 0: the mean of consecutive pairs of scans outside any transition over
+// the kLookback_s before end_us, none before not_before_us (one sweep's registered velocity
+// jitters by 0.2-0.35 m/s, so several are averaged), each brought to end_us by the
+// accelerometer. The fit of fitted_velocity_before was tried for the gaps too and lost (30 gaps on
+// tiro's quarry: KITTI 2-D median 1.05 -> 1.23 %; the ditch's 3-D 1.33 -> 1.56 %,
+// docs/benchmark.md session 19). Nothing is integrated over an IMU gap, so no pair before one
+// can be brought forward.
+bool Odometry::pair_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
+                                    Eigen::Vector3d& v_world) const {
   constexpr double kLookback_s = 1.5;
   const auto begin_us =
       std::max(end_us - static_cast<std::int64_t>(kLookback_s * 1e6), not_before_us);
@@ -480,7 +534,7 @@ bool Odometry::carry_over_gap(ScanState& s, bool was_in) {
     // Nothing is integrated over the gap, so the velocity is the one before it.
     const std::int64_t end_us = std::min(gap_start_us_, t_prev_us_);
     Eigen::Vector3d v_b;
-    if (!velocity_before(end_us, previous_gap_end_us_, v_b)) return false;
+    if (!pair_velocity_before(end_us, previous_gap_end_us_, v_b)) return false;
     velocity_world_ = v_b + (imu_dv_at(t_prev_us_) - imu_dv_at(end_us));
     transition_start_us_ = s.t0_us;
   }
@@ -531,7 +585,10 @@ void Odometry::enter_transition(ScanState& s) {
   if (carry_expired_) return;
   const std::int64_t end_us = s.t0_us - window_us;
   Eigen::Vector3d v_b;
-  if (!velocity_before(end_us, after_gap_us, v_b)) return;
+  const bool measured = cfg_.imu.transition_lookback_s > 0
+                            ? fitted_velocity_before(end_us, after_gap_us, v_b)
+                            : pair_velocity_before(end_us, after_gap_us, v_b);
+  if (!measured) return;
   const double t_bp = double(t_prev_us_ - end_us) * 1e-6;
   const Eigen::Vector3d dv = imu_dv_at(t_prev_us_) - imu_dv_at(end_us);
   if (dv.norm() > c.velocity_max_accel_m_s2 * std::max(t_bp, 1e-3)) return;
@@ -868,7 +925,8 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   have_pose_ = true;
   if (!velocity_known_) in_transition_ = false;
   // What a tilt transition looks back on: the window and the lookback before it, plus margin.
-  const auto keep_us = static_cast<std::int64_t>((cfg_.imu.transition_window_s + 2.0) * 1e6);
+  const auto keep_us = static_cast<std::int64_t>(
+      (cfg_.imu.transition_window_s + std::max(2.0, cfg_.imu.transition_lookback_s + 0.5)) * 1e6);
   if (cfg_.imu.source == OrientationSource::kMadgwick) {
     past_scans_.push_back({s.t0_us, s.T_est.translation(), s.in_transition});
     while (past_scans_.size() > 2 && past_scans_.front().t_us < t_prev_us_ - keep_us)

@@ -146,10 +146,26 @@ struct ImuConfig {
   /// velocity (Reliability.TwoSecondImuGap...: 2.86 -> 8.97 %), so it stays off;
   /// docs/benchmark.md, sessions 12-13. 0..45.
   double transition_tilt_deg = 0.0;
-  /// Span over which the tilt change of transition_tilt_deg is measured, s; the velocity the
-  /// transition restarts from is measured over the 1.5 s before it. Default 1 (the value
-  /// measured with 3 deg). 0.1..5.
+  /// Span over which the tilt change of transition_tilt_deg is measured, s. Default 1 (the
+  /// value measured with 3 deg). 0.1..5.
   double transition_window_s = 1.0;
+  /// How the velocity a transition restarts from is measured. 0 (default): the mean of the
+  /// scan-to-scan velocities over the 1.5 s before the window (session 11), each brought forward
+  /// by the accelerometer. > 0: a least-squares fit of the positions registered over this many
+  /// seconds before the window (those of other transitions left out) with a velocity constant in
+  /// the vehicle's own frame, carried through the lookback by the attitude, s. Why a fit of
+  /// positions: one sweep's velocity jitters by 0.2-0.35 m/s, and on tiro's rolling quarry floor,
+  /// where transitions follow each other every 1-2 s, the pairs left between them were few and
+  /// isolated (restart speeds of 0.24 and 2.75 m/s against 1.15-1.17 true, tiro quarry winter s4
+  /// and s6: KITTI 2-D 3.22 and 2.57 % with the guard, 0.59 and 0.88 % without it). Why in the
+  /// vehicle's frame: a lookback that spans a change of pitch sees the horizontal speed change by
+  /// the cosine, and an accelerometer that brings a world velocity forward leaks gravity through
+  /// any pitch error (2-6 s measured that way: up to 20 %). With the guard on and 3 s, KITTI
+  /// 2-D medians over 14 tiro quarries 1.02 -> 0.62 %, 7 independent ditches 0.54 -> 0.56 % and
+  /// 6 independent quarries 0.82 -> 0.44 % (the default without the guard: 0.91, 0.80, 0.84 %);
+  /// docs/benchmark.md, session 19. Off by default with the guard; the gaps keep the mean.
+  /// 0 or 0.5..10.
+  double transition_lookback_s = 0.0;
   /// Longest a transition carries the velocity, s; then the registration takes over, and the
   /// guard does not engage again until the tilt change over transition_window_s is back under
   /// transition_tilt_deg. Why: a ramp's foot or crest keeps the guard on for 2-2.25 s (tiro's
@@ -376,8 +392,11 @@ class Odometry : public OdometryMethod {
   void update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us);
   bool velocity_filter() const;
   /// The registered velocity at end_us over the lookback before it (false: too few scans).
-  bool velocity_before(std::int64_t end_us, std::int64_t not_before_us,
-                       Eigen::Vector3d& v_world) const;
+  bool fitted_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
+                              Eigen::Vector3d& v_world) const;
+  bool pair_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
+                            Eigen::Vector3d& v_world) const;
+  Eigen::Matrix3d R_world_base(std::int64_t t_us) const;
   /// The sweep overlaps the latest IMU gap or ends before the attitude test after it.
   bool over_gap(const ScanState& s) const;
   /// imu.gap_prior_translation: marks the scan a transition while it lies over an IMU gap.

@@ -110,6 +110,9 @@ void validate(const OdometryConfig& c) {
       "imu.transition_tilt_deg must be in 0..45");
   req(c.imu.transition_window_s >= 0.1 && c.imu.transition_window_s <= 5,
       "imu.transition_window_s must be in 0.1..5");
+  req(c.imu.transition_lookback_s == 0 ||
+          (c.imu.transition_lookback_s >= 0.5 && c.imu.transition_lookback_s <= 10),
+      "imu.transition_lookback_s must be 0 or in 0.5..10");
   req(c.imu.transition_max_s >= 0 && c.imu.transition_max_s <= 60,
       "imu.transition_max_s must be in 0..60");
   req(c.imu.velocity_max_accel_m_s2 >= 0.5 && c.imu.velocity_max_accel_m_s2 <= 20,

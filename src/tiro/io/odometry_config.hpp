@@ -36,6 +36,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("velocity_huber_m_s", c.imu.velocity_huber_m_s);
     s.field("transition_tilt_deg", c.imu.transition_tilt_deg);
     s.field("transition_window_s", c.imu.transition_window_s);
+    s.field("transition_lookback_s", c.imu.transition_lookback_s);
     s.field("transition_max_s", c.imu.transition_max_s);
     s.field("velocity_max_accel_m_s2", c.imu.velocity_max_accel_m_s2);
     s.field("max_static_gyro_std_rad_s", c.imu.max_static_gyro_std_rad_s);
