@@ -315,6 +315,16 @@ CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
   return run_quarry(2, 80, tweak);
 }
 
+// The transition guard as measured (3 deg over 1 s), with its longest carry and its lookback.
+std::function<void(OdometryConfig&)> transition_guard(double max_s, double lookback_s) {
+  return [max_s, lookback_s](OdometryConfig& c) {
+    c.imu.transition_tilt_deg = 3;
+    c.imu.transition_window_s = 1.0;
+    c.imu.transition_max_s = max_s;
+    c.imu.transition_lookback_s = lookback_s;
+  };
+}
+
 TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   // No submap is within theta_tilt at the crest, so the scans register to the nearest one at
   // another tilt, and their points (all where the tilted beam meets the terrain, which moves with
@@ -358,15 +368,8 @@ TEST(TiltTransition, RestartVelocityFromAFitOfThePositionsOnARollingFloor) {
   // Measured over the first 86 s: 1.87 m of displacement error with the pair mean, 0.82 m with
   // the fit. (Over the crest above the fit is the worse, 1.60 against 0.37 m: the vehicle speeds
   // up there, and a 3 s fit lags; docs/benchmark.md, session 19.)
-  const auto guard = [](double lookback_s) {
-    return [lookback_s](OdometryConfig& c) {
-      c.imu.transition_tilt_deg = 3;
-      c.imu.transition_window_s = 1.0;
-      c.imu.transition_lookback_s = lookback_s;
-    };
-  };
-  const auto pairs = run_quarry(4, 86, guard(0));
-  const auto fitted = run_quarry(4, 86, guard(3));
+  const auto pairs = run_quarry(4, 86, transition_guard(2.5, 0));
+  const auto fitted = run_quarry(4, 86, transition_guard(2.5, 3));
   std::printf("displacement error over 86 s: %.2f m with the pair mean, %.2f m with the fit\n",
               pairs.displacement_error_m, fitted.displacement_error_m);
   EXPECT_GT(fitted.transitions, 10);
@@ -378,15 +381,8 @@ TEST(TiltTransition, CarriesTheVelocityForAtMostTransitionMaxSeconds) {
   // -32 -> 0 deg kept the guard on for 5.5 s in the independent ditch s4, and the carried
   // velocity fell 0.6-0.9 m/s behind as the vehicle sped up), and the guard then waits for a
   // steady tilt before it can engage again.
-  const auto guard = [](double max_s) {
-    return [max_s](OdometryConfig& c) {
-      c.imu.transition_tilt_deg = 3;
-      c.imu.transition_window_s = 1.0;
-      c.imu.transition_max_s = max_s;
-    };
-  };
-  const auto unlimited = run_over_the_crest(guard(0));
-  const auto capped = run_over_the_crest(guard(0.5));
+  const auto unlimited = run_over_the_crest(transition_guard(0, 0));
+  const auto capped = run_over_the_crest(transition_guard(0.5, 0));
   EXPECT_GT(unlimited.longest_transition_s, 1.0);
   // One sweep past the limit at most: the scan that finds it exceeded is the first not carried.
   EXPECT_LE(capped.longest_transition_s, 0.5 + 0.3);
