@@ -433,12 +433,11 @@ Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
 }
 
 // The velocity a tilt transition restarts from, at end_us, from registrations alone
-// (imu.transition_lookback_s): the positions
-// registered since max(end_us - lookback, not_before_us), outside any transition, fitted by least
-// squares with p(t) = p_end + integral from end_us to t of R_world_base w, w = (forward, lateral,
-// 0) constant in the vehicle's frame. With the positions of transition scans in it, the fit would
-// feed on its own output on a rolling floor. Nothing is integrated over an IMU gap, so no position
-// before one is used.
+// (imu.transition_lookback_s): the positions registered since max(end_us - lookback,
+// not_before_us), outside any transition, fitted by least squares with p(t) = p_end + integral
+// from end_us to t of R_world_base w, w = (forward, lateral, 0) constant in the vehicle's frame.
+// With the positions of transition scans in it, the fit would feed on its own output on a rolling
+// floor. Nothing is integrated over an IMU gap, so no position before one is used.
 bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
                                       Eigen::Vector3d& v_world) const {
   const double lookback_s = cfg_.imu.transition_lookback_s;

@@ -160,11 +160,11 @@ struct ImuConfig {
   /// and s6: KITTI 2-D 3.22 and 2.57 % with the guard, 0.59 and 0.88 % without it). Why in the
   /// vehicle's frame: a lookback that spans a change of pitch sees the horizontal speed change by
   /// the cosine, and an accelerometer that brings a world velocity forward leaks gravity through
-  /// any pitch error (2-6 s measured that way: up to 20 %). With the guard on and 3 s, KITTI
-  /// 2-D medians over 14 tiro quarries 1.02 -> 0.62 %, 7 independent ditches 0.54 -> 0.56 % and
-  /// 6 independent quarries 0.82 -> 0.44 % (the default without the guard: 0.91, 0.80, 0.84 %);
-  /// docs/benchmark.md, session 19. Off by default with the guard; the gaps keep the mean.
-  /// 0 or 0.5..10.
+  /// any pitch error (2-6 s measured that way: up to 20 %). With the guard on, the pair mean
+  /// -> 3 s, KITTI 2-D medians over 14 tiro quarries 1.15 -> 0.62 %, 7 independent ditches
+  /// 0.54 -> 0.56 % and 6 independent quarries 0.64 -> 0.44 % (without the guard: 0.91, 0.80,
+  /// 0.84 %; the gyro prior: 0.98, 0.96, 0.58 %); docs/benchmark.md, session 19. Off by default
+  /// with the guard; the gaps keep the pair mean. 0 or 0.5..10.
   double transition_lookback_s = 0.0;
   /// Longest a transition carries the velocity, s; then the registration takes over, and the
   /// guard does not engage again until the tilt change over transition_window_s is back under
@@ -391,7 +391,8 @@ class Odometry : public OdometryMethod {
   void integrate(const ImuSample& s);
   void update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us);
   bool velocity_filter() const;
-  /// The registered velocity at end_us over the lookback before it (false: too few scans).
+  /// The registered velocity at end_us over the lookback before it (false: too few scans):
+  /// a fit of the positions (imu.transition_lookback_s) or the mean of scan pairs over 1.5 s.
   bool fitted_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
                               Eigen::Vector3d& v_world) const;
   bool pair_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
