@@ -27,6 +27,7 @@ imu:
   gap_yaw_sigma_deg_per_s: 1       # heading uncertainty per second of IMU gap
   gap_prior_translation: true      # scans over an IMU gap: translation from the velocity before it, heading from the registration
   gap_heading_from_map: true       # after a tilt reset: undo what the scans over the gap put into the submaps, heading from the map before it
+  gap_heading_translation_sigma_m: 1  # m, translation prior of that heading registration (the carry over the gap is off by tenths)
   max_static_radar_motion_m: 0.3   # radar rest test in the static window (moving start)
   online_yaw_bias: false           # up-axis gyro bias from the heading innovations (Kalman)
   gyro_noise_density_rad_s_sqrt_hz: 6.17e-05  # VN-100 (Kalibr): the static window's bias error

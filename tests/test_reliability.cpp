@@ -364,6 +364,23 @@ double mean_heading_error_deg(const std::string& run_name, double t0_s, double t
   }
   return n > 0 ? sum / n : std::numeric_limits<double>::quiet_NaN();
 }
+
+// The start of the 2 s with the largest mean |rate| between 20 s and 80 s of the quarry run:
+// the foot of the descent, 43.9-45.9 s, where the pitch goes from 26 to 0 deg.
+std::int64_t hardest_turn_us(const std::vector<ImuSample>& imu) {
+  const std::int64_t t_start = imu.front().t_us;
+  std::int64_t from_us = 0;
+  double best = -1;
+  for (std::size_t i = 0; i < imu.size(); i += 20) {
+    const std::int64_t t = imu[i].t_us - t_start;
+    if (t < 20'000'000 || t > 80'000'000) continue;
+    double sum = 0;
+    for (std::size_t k = i; k < imu.size() && imu[k].t_us < imu[i].t_us + 2'000'000; ++k)
+      sum += imu[k].gyro_rad_s.norm();
+    if (sum > best) best = sum, from_us = imu[i].t_us;
+  }
+  return from_us;
+}
 }  // namespace
 
 TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
@@ -391,18 +408,10 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // displacement over the gap is half as wrong (3.12 %; 3.04 % with the recovery gain, 3.17 %
   // before the along-track window restarted after the carried scans; over 18 gaps in 3 seeds the
   // median went 1.43 -> 1.23 %, docs/benchmark.md session 15). But the heading stayed 3.4 deg off
-  // (below); with imu.gap_heading_from_map 0.69 %. Earlier, before the acceleration-compensated,
-  // low-passed attitude: 4.14 % against 2.69 % clean. Asserted: the bound, as at 40 s.
-  std::int64_t gap_from = 0;
-  double best = -1;
-  for (std::size_t i = 0; i < imu.size(); i += 20) {
-    const std::int64_t t = imu[i].t_us - t_start;
-    if (t < 20'000'000 || t > 80'000'000) continue;
-    double sum = 0;
-    for (std::size_t k = i; k < imu.size() && imu[k].t_us < imu[i].t_us + 2'000'000; ++k)
-      sum += imu[k].gyro_rad_s.norm();
-    if (sum > best) best = sum, gap_from = imu[i].t_us;
-  }
+  // (below); with imu.gap_heading_from_map 0.69 %, 0.50 % with its translation prior loosened
+  // (imu.gap_heading_translation_sigma_m). Earlier, before the acceleration-compensated, low-passed
+  // attitude: 4.14 % against 2.69 % clean. Asserted: the bound, as at 40 s.
+  const std::int64_t gap_from = hardest_turn_us(imu);
   FaultySource turn(quarry());
   turn.keep_imu = [&](std::int64_t t) { return t < gap_from || t > gap_from + 2'000'000; };
   const auto widened = run(turn, "gap_turn");
@@ -440,7 +449,8 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // The heading it leaves. The scans over the gap (levelled with 20 deg of pitch error) and the
   // tilt reset turned it by 3.3 deg, and the submaps those scans started kept that to the end of
   // the run. With imu.gap_heading_from_map their inserts are undone and the first scan after the
-  // gap takes its heading from the map from before it: -1.26 deg.
+  // gap takes its heading from the map from before it: -1.26 deg, -0.73 deg with the loosened
+  // translation prior (next test).
   const double heading_deg =
       mean_heading_error_deg("gap_turn", gap_end_s + 10, gap_end_s + 40) -
       mean_heading_error_deg("gap_turn", gap_from * 1e-6 - 4, gap_from * 1e-6);
@@ -453,6 +463,41 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   EXPECT_TRUE(warned(widened, "the submaps built over it were undone"));
   EXPECT_LT(std::abs(heading_deg), 2.0);
   EXPECT_LT(std::abs(heading_deg), 0.6 * std::abs(heading_off_deg));
+}
+
+TEST(Reliability, HeadingRegisteredAfterATiltResetIsNotTurnedByItsPriorsOffset) {
+  // imu.gap_heading_translation_sigma_m: after the foot gap's tilt reset the first scan registers
+  // to a submap tens of metres back for its heading only. Held to the one-sweep translation
+  // prior (icp.prior_sigma_m, 0.1 m), it turned the scan to absorb the offset the carry over the
+  // gap left in its prior: the heading came out 1.4-1.6x as far off the other way, or the
+  // registration diverged. One start of the gap decides little (which basin it lands in depends
+  // on centimetres of prior), so three are taken: the hardest turn and 0.1 s either side.
+  const auto imu = quarry().imu();
+  const std::int64_t from_us = hardest_turn_us(imu);
+  std::vector<double> loose_deg, held_deg;
+  for (int k = -1; k <= 1; ++k) {
+    const std::int64_t gap_us = from_us + k * 100'000;
+    FaultySource src(quarry());
+    src.keep_imu = [&](std::int64_t t) { return t < gap_us || t > gap_us + 2'000'000; };
+    const double gap_s = gap_us * 1e-6;
+    const auto turned_deg = [&](const std::string& name) {
+      return std::abs(mean_heading_error_deg(name, gap_s + 12, gap_s + 42) -
+                      mean_heading_error_deg(name, gap_s - 4, gap_s));
+    };
+    const std::string loose = "reset_loose_" + std::to_string(k + 1);
+    const std::string held = "reset_held_" + std::to_string(k + 1);
+    const auto r = run(src, loose);
+    EXPECT_TRUE(warned(r, "the submaps built over it were undone")) << loose;
+    run(src, held, false, "imu:\n  gap_heading_translation_sigma_m: 0.1\n");
+    loose_deg.push_back(turned_deg(loose));
+    held_deg.push_back(turned_deg(held));
+    std::printf("gap at %.1f s: heading turned by %.2f deg (%.2f deg with a 0.1 m prior)\n",
+                gap_s - imu.front().t_us * 1e-6, loose_deg.back(), held_deg.back());
+  }
+  std::sort(loose_deg.begin(), loose_deg.end());
+  std::sort(held_deg.begin(), held_deg.end());
+  EXPECT_LT(loose_deg[1], 1.5);
+  EXPECT_LT(loose_deg[1], 0.6 * held_deg[1]);
 }
 
 TEST(Reliability, SessionThatStartsWhileMovingIsDetectedAndDoesNotDiverge) {

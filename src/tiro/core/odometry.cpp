@@ -715,6 +715,13 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
     icp_cfg.max_correction_deg =
         std::max(icp_cfg.max_correction_deg, 3.0 * icp_cfg.prior_sigma_yaw_deg);
   }
+  // The heading-only registration after a tilt reset: the translation it solves with the heading
+  // may move as far as the carry over the gap can be off (imu.gap_heading_translation_sigma_m).
+  if (s.after_reset) {
+    icp_cfg.prior_sigma_m =
+        std::max(icp_cfg.prior_sigma_m, cfg_.imu.gap_heading_translation_sigma_m);
+    icp_cfg.max_correction_m = std::max(icp_cfg.max_correction_m, 3.0 * icp_cfg.prior_sigma_m);
+  }
   for (int pass = 0; pass < passes; ++pass) {
     if (pass > 0) {
       const double dt = double(s.t0_us - t_prev_us_) * 1e-6;

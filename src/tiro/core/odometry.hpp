@@ -223,6 +223,19 @@ struct ImuConfig {
   /// held-out seeds of each, 2-D 1.30 -> 0.98 %, 3-D 1.64 -> 1.45 % (docs/benchmark.md, session
   /// 18). Nothing changes where no reset happens. Default true.
   bool gap_heading_from_map = true;
+  /// Translation prior of that heading registration (gap_heading_from_map), m; its divergence
+  /// bound on the translation is 3x this (at least icp.max_correction_m). The scan keeps the
+  /// prior's translation, but the registration solves for it with the heading. Why: held to
+  /// icp.prior_sigma_m (0.1 m, one sweep of constant velocity), the offset the carry over the gap
+  /// left in the prior (tenths of a metre) was absorbed as a rotation of about offset / range
+  /// against a submap tens of metres back. At the foot of tiro's quarry ramp (8 starts of a 2 s
+  /// gap, 43.5-44.3 s) the registration turned the heading 1.4-1.6x as far as it was off, or
+  /// diverged (3 of 8), leaving it 0.7-3.5 deg off (median 2.1); with 1 m, median 1.1 deg. Over
+  /// 84 gaps (6 places in each of tiro's quarry s1-7 and the independent ditch s1-7) KITTI 2-D
+  /// median 0.94 -> 0.89 % (mean 1.17 -> 1.12), 3-D 1.45 -> 1.50 % (mean 1.71 -> 1.67): one
+  /// registration decides, so single runs go either way (23 better, 29 worse; docs/benchmark.md,
+  /// session 20). 0.1..10.
+  double gap_heading_translation_sigma_m = 1.0;
   /// Online estimate of the gyro bias along the body's up axis: a Kalman filter on the heading
   /// innovation, what the registration's pairs alone say against the gyro-propagated heading
   /// (IcpResult). Why: the yaw prior holds the heading to the gyro (icp.prior_sigma_yaw_deg), so

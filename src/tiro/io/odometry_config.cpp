@@ -160,6 +160,8 @@ void validate(const OdometryConfig& c) {
   req(c.imu.max_gap_s > 0 && c.imu.max_gap_s <= 10, "imu.max_gap_s must be in (0, 10]");
   req(c.imu.gap_yaw_sigma_deg_per_s >= 0.01 && c.imu.gap_yaw_sigma_deg_per_s <= 30,
       "imu.gap_yaw_sigma_deg_per_s must be in 0.01..30");
+  req(c.imu.gap_heading_translation_sigma_m >= 0.1 && c.imu.gap_heading_translation_sigma_m <= 10,
+      "imu.gap_heading_translation_sigma_m must be in 0.1..10");
   req(c.imu.gyro_noise_density_rad_s_sqrt_hz >= 1e-6 &&
           c.imu.gyro_noise_density_rad_s_sqrt_hz <= 1e-2,
       "imu.gyro_noise_density_rad_s_sqrt_hz must be in 1e-6..1e-2");

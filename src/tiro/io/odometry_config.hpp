@@ -47,6 +47,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("gap_yaw_sigma_deg_per_s", c.imu.gap_yaw_sigma_deg_per_s);
     s.field("gap_prior_translation", c.imu.gap_prior_translation);
     s.field("gap_heading_from_map", c.imu.gap_heading_from_map);
+    s.field("gap_heading_translation_sigma_m", c.imu.gap_heading_translation_sigma_m);
     s.field("max_static_radar_motion_m", c.imu.max_static_radar_motion_m);
     s.field("online_yaw_bias", c.imu.online_yaw_bias);
     s.field("gyro_noise_density_rad_s_sqrt_hz", c.imu.gyro_noise_density_rad_s_sqrt_hz);
