@@ -144,7 +144,10 @@ struct ImuConfig {
   /// even so it fails the reliability tests against the guard-on clean run (0.47 %): a 2 s gap
   /// at a ramp's foot damages the registrations that follow, and the guard carries their
   /// velocity (Reliability.TwoSecondImuGap...: 2.86 -> 8.97 %), so it stays off;
-  /// docs/benchmark.md, sessions 12-13. 0..45.
+  /// docs/benchmark.md, sessions 12-13. With transition_lookback_s 3, over 30 IMU gaps each of
+  /// tiro's quarry and the independent ditch, KITTI 2-D median 1.12 and 0.69 % (1.25 and 0.69 %
+  /// with gap_heading_translation_sigma_m), against the default's 0.92 and 0.85 % (session 20).
+  /// 0..45.
   double transition_tilt_deg = 0.0;
   /// Span over which the tilt change of transition_tilt_deg is measured, s. Default 1 (the
   /// value measured with 3 deg). 0.1..5.
