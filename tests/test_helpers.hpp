@@ -66,7 +66,10 @@ inline nlohmann::json read_json(const std::filesystem::path& p) {
   return nlohmann::json::parse(in);
 }
 
-/// A fresh, empty temporary folder per test.
+/// The folders temp_dir made in this process; all are removed when the test process ends.
+std::vector<std::filesystem::path> temp_dirs_of_this_process();
+
+/// A fresh, empty temporary folder per test (removed with the others at the end of the process).
 inline std::filesystem::path temp_dir(const std::string& name) {
   auto p = std::filesystem::temp_directory_path() /
            ("tiro_test_" + name + "_" + std::to_string(::getpid()));

@@ -1,0 +1,45 @@
+// The test processes clean up after themselves: what temp_dir made is gone when the process ends.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "test_helpers.hpp"
+
+namespace tiro {
+namespace fs = std::filesystem;
+
+// Only does something when the test below runs it in a child process: makes a folder with a file
+// in it and prints its path.
+TEST(TempDirs, ProbeMakesAFolder) {
+  if (!std::getenv("TIRO_TEMP_DIR_PROBE")) GTEST_SKIP() << "run by TempDirs.AreRemovedWhen...";
+  const auto dir = test::temp_dir("probe");
+  std::ofstream(dir / "file.txt") << "left behind?\n";
+  EXPECT_EQ(test::temp_dirs_of_this_process().size(), 1u);
+  std::printf("PROBE_DIR=%s\n", dir.string().c_str());
+}
+
+TEST(TempDirs, AreRemovedWhenTheTestProcessEnds) {
+  // This test binary again, by its own path (popen's shell would read /proc/self as itself).
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  const std::string cmd =
+      "TIRO_TEMP_DIR_PROBE=1 '" + self + "' --gtest_filter=TempDirs.Probe* 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string output;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) output.append(buf, n);
+  const int status = pclose(p);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
+  const auto at = output.find("PROBE_DIR=");
+  ASSERT_NE(at, std::string::npos) << output;
+  const fs::path dir = output.substr(at + 10, output.find('\n', at) - at - 10);
+  EXPECT_NE(dir.filename().string().find("tiro_test_probe_"), std::string::npos) << dir;
+  EXPECT_FALSE(fs::exists(dir)) << dir << " was left behind";
+}
+
+}  // namespace tiro
