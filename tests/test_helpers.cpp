@@ -30,7 +30,10 @@ class RemoveTempDirs : public ::testing::Environment {
 }  // namespace
 
 std::vector<std::filesystem::path> temp_dirs_of_this_process() {
-  const std::string prefix = "tiro_test_", pid = std::to_string(::getpid());
+  // temp_dir_path("") is <tmp>/<prefix>_<pid>: its name gives the prefix and this process's id.
+  const std::string blank = temp_dir_path("").filename().string();
+  const std::string prefix = blank.substr(0, blank.rfind('_')),
+                    pid = blank.substr(blank.rfind('_') + 1);
   std::vector<std::filesystem::path> dirs;
   std::error_code ec;
   for (const auto& e :
@@ -44,8 +47,7 @@ std::vector<std::filesystem::path> temp_dirs_of_this_process() {
   return dirs;
 }
 
-CommandResult run_tiro(const std::string& args) {
-  const std::string cmd = std::string(TIRO_BINARY) + " " + args + " 2>&1";
+CommandResult run_command(const std::string& cmd) {
   CommandResult r{-1, ""};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -55,6 +57,10 @@ CommandResult run_tiro(const std::string& args) {
   const int status = pclose(p);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+CommandResult run_tiro(const std::string& args) {
+  return run_command(std::string(TIRO_BINARY) + " " + args + " 2>&1");
 }
 
 }  // namespace tiro::test

@@ -69,10 +69,16 @@ inline nlohmann::json read_json(const std::filesystem::path& p) {
 /// The folders temp_dir made in this process; all are removed when the test process ends.
 std::vector<std::filesystem::path> temp_dirs_of_this_process();
 
+/// Where temp_dir(name) puts its folder in this process: tiro_test_<name>_<pid> in the system's
+/// temporary directory (temp_dirs_of_this_process reads the same pattern back).
+inline std::filesystem::path temp_dir_path(const std::string& name) {
+  return std::filesystem::temp_directory_path() /
+         ("tiro_test_" + name + "_" + std::to_string(::getpid()));
+}
+
 /// A fresh, empty temporary folder per test (removed with the others at the end of the process).
 inline std::filesystem::path temp_dir(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() /
-           ("tiro_test_" + name + "_" + std::to_string(::getpid()));
+  auto p = temp_dir_path(name);
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;
@@ -82,6 +88,8 @@ struct CommandResult {
   int exit_code;
   std::string output;
 };
+/// Runs a shell command, capturing what it writes to stdout (add 2>&1 for stderr too).
+CommandResult run_command(const std::string& cmd);
 /// Runs the tiro binary with arguments, capturing stdout+stderr.
 CommandResult run_tiro(const std::string& args);
 

@@ -321,8 +321,7 @@ Eigen::Vector2d displacement_2d(const Trajectory& traj, double t0_s, double t1_s
 }
 
 Trajectory estimate_of(const std::string& run_name) {
-  const auto dir =
-      fs::temp_directory_path() / ("tiro_test_" + run_name + "_" + std::to_string(::getpid()));
+  const auto dir = test::temp_dir_path(run_name);
   return io::read_trajectory((dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum);
 }
 
@@ -512,8 +511,7 @@ TEST(Reliability, SessionThatStartsWhileMovingIsDetectedAndDoesNotDiverge) {
   ASSERT_TRUE(moving.eval2d && clean.eval2d);
   // Compared on the same stretch of road: the clean run's poses from the cut on, evaluated the
   // same way (the clean run's first 12 s are a rest and an easy start the moving one never has).
-  const auto clean_dir =
-      fs::temp_directory_path() / ("tiro_test_moving_clean_" + std::to_string(::getpid()));
+  const auto clean_dir = test::temp_dir_path("moving_clean");
   Trajectory clean_after_cut;
   for (const auto& p :
        io::read_trajectory((clean_dir / "trajectory.tum").string(), io::TrajectoryFormat::kTum))

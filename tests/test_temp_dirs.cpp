@@ -1,6 +1,4 @@
 // The test processes clean up after themselves: what temp_dir made is gone when the process ends.
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -27,14 +25,8 @@ TEST(TempDirs, AreRemovedWhenTheTestProcessEnds) {
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   const std::string cmd =
       "TIRO_TEMP_DIR_PROBE=1 '" + self + "' --gtest_filter=TempDirs.Probe* 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string output;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) output.append(buf, n);
-  const int status = pclose(p);
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
+  const auto [exit_code, output] = test::run_command(cmd);
+  ASSERT_EQ(exit_code, 0) << output;
   const auto at = output.find("PROBE_DIR=");
   ASSERT_NE(at, std::string::npos) << output;
   const fs::path dir = output.substr(at + 10, output.find('\n', at) - at - 10);
