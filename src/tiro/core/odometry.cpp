@@ -840,18 +840,19 @@ void Odometry::update_yaw_bias(const ScanState& s, const ScanDiagnostics& d,
   yaw_rate_error_ += step(1);
 }
 
-// Along-track acceleration for the gravity reference, from the registered positions of the
-// last imu.accel_window_s: the change of speed between the mean velocities of the window's two
-// halves, along the direction of travel (along_track_acceleration). Differencing single scans would
-// multiply the registration's few centimetres of jitter by 1 / dt^2 (metres per second squared of
-// noise); over a second it is about 0.1 m/s^2, and a start or stop lasts a few seconds.
-void Odometry::update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us) {
+// Along-track acceleration for the gravity reference, from the registered positions of the IMU
+// (imu_position) over the last imu.accel_window_s: the change of speed between the mean velocities
+// of the window's two halves, along the direction of travel (along_track_acceleration).
+// Differencing single scans would multiply the registration's few centimetres of jitter by 1 / dt^2
+// (metres per second squared of noise); over a second it is about 0.1 m/s^2, and a start or stop
+// lasts a few seconds.
+void Odometry::update_along_track_accel(const Eigen::Vector3d* p_imu_world, std::int64_t t_us) {
   accel_along_track_world_.setZero();
-  if (!T_est) {
+  if (!p_imu_world) {
     track_.clear();  // a gap in the registered chain: start the window again
     return;
   }
-  track_.push_back({t_us, T_est->translation()});
+  track_.push_back({t_us, *p_imu_world});
   const std::int64_t window_us = static_cast<std::int64_t>(cfg_.imu.accel_window_s * 1e6);
   while (track_.size() > 2 && track_.back().first - track_[1].first >= window_us)
     track_.pop_front();
@@ -864,6 +865,10 @@ void Odometry::update_along_track_accel(const Eigen::Isometry3d* T_est, std::int
   const Eigen::Vector3d v1 = (m.second - a.second) / t_am, v2 = (b.second - m.second) / t_mb;
   if (v2.norm() < kRestSpeed_m_s) return;
   accel_along_track_world_ = along_track_acceleration(v1, v2, 0.5 * (t_am + t_mb));
+}
+
+Eigen::Vector3d Odometry::imu_position(const Eigen::Isometry3d& T_world_radar) const {
+  return T_world_radar * (cfg_.T_base_radar.inverse() * cfg_.T_base_imu).translation();
 }
 
 // Velocity for the next prior and submap management (Sec. III): the deskewed scan is merged
@@ -879,7 +884,8 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
     // the recovery gain follows the accelerometer (the ramp's foot of the reliability run).
     // So is the translation of the first scan after a tilt reset (after_tilt_reset).
     const bool carried = (s.in_transition && carrying_gap_) || s.after_reset;
-    update_along_track_accel(registered && !carried ? &s.T_est : nullptr, s.t0_us);
+    const Eigen::Vector3d p_imu = imu_position(s.T_est);
+    update_along_track_accel(registered && !carried ? &p_imu : nullptr, s.t0_us);
     if (d.status == ScanStatus::kNoSubmap) {
       // The paper's conservative reset: no registration, so the pose holds and v = 0.
       velocity_world_.setZero();
@@ -895,7 +901,7 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
     } else if (dt > 0) {
       const Eigen::Vector3d v_registered =
           (s.T_est.translation() - T_world_radar_.translation()) / dt;
-      registered_velocity_world_ = v_registered;
+      registered_velocity_world_ = (p_imu - imu_position(T_world_radar_)) / dt;
       // The filter needs a velocity to carry: the first registration, and the first after a
       // reset to rest or an IMU gap, set it directly (as the paper's prior does every scan).
       // An implausible acceleration means the attitude that removes gravity is off (after an

@@ -405,7 +405,10 @@ class Odometry : public OdometryMethod {
   bool radar_says_moving(const std::vector<RadarPoint>& features);
   void look_for_rest(const ImuSample& s);
   void integrate(const ImuSample& s);
-  void update_along_track_accel(const Eigen::Isometry3d* T_est, std::int64_t t_us);
+  void update_along_track_accel(const Eigen::Vector3d* p_imu_world, std::int64_t t_us);
+  /// Where the IMU is for a radar pose: the accelerometer's own motion is what the gravity
+  /// reference removes, and a radar on a lever swings on a crest where the IMU does not.
+  Eigen::Vector3d imu_position(const Eigen::Isometry3d& T_world_radar) const;
   bool velocity_filter() const;
   /// The registered velocity at end_us over the lookback before it (false: too few scans):
   /// a fit of the positions (imu.transition_lookback_s) or the mean of scan pairs over 1.5 s.
@@ -482,9 +485,10 @@ class Odometry : public OdometryMethod {
   /// the first pose, sampled at each IMU sample: for the velocity filter (imu.velocity_gain).
   std::deque<std::pair<std::int64_t, Eigen::Vector3d>> imu_dv_;
   Eigen::Vector3d imu_dv_sum_ = Eigen::Vector3d::Zero();
-  /// The last sweep's registered velocity, for the centripetal compensation of the gravity
-  /// reference and the rest test. Not the filtered velocity: that one is carried by the
-  /// attitude, and the attitude by the compensation, a loop that ran away after an IMU gap.
+  /// The last sweep's registered velocity of the IMU (imu_position), for the centripetal
+  /// compensation of the gravity reference and the rest test. Not the filtered velocity: that one
+  /// is carried by the attitude, and the attitude by the compensation, a loop that ran away after
+  /// an IMU gap.
   Eigen::Vector3d registered_velocity_world_ = Eigen::Vector3d::Zero();
   bool velocity_known_ = false;  ///< velocity_world_ came from a registration, not a reset
   /// Pose time and position of the recent scans (imu.transition_tilt_deg): the velocity a tilt
