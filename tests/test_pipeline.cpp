@@ -261,6 +261,9 @@ struct CrestRun {
   double tilt_error_rms_deg = 0, tilt_error_max_deg = 0;  ///< roll and pitch vs truth
   int fallbacks = 0, transitions = 0;
   double longest_transition_s = 0;  ///< first to last scan of the longest run of them
+  /// Change of the height error (estimate against truth, both from the first pose) from 2 s
+  /// before to 2 s after each point where the true |pitch| crosses 13 deg: a crest or a foot.
+  std::vector<double> height_jumps_m;
 };
 CrestRun run_quarry(unsigned seed, double duration_s,
                     const std::function<void(OdometryConfig&)>& tweak) {
@@ -303,6 +306,26 @@ CrestRun run_quarry(unsigned seed, double duration_s,
     run.tilt_error_max_deg = std::max(run.tilt_error_max_deg, e_deg);
   }
   run.tilt_error_rms_deg = std::sqrt(sum_sq / double(poses.size()));
+  const auto height_error_m = [&](double t_s) {
+    const auto& p =
+        *std::min_element(poses.begin(), poses.end(), [&](const auto& l, const auto& r) {
+          return std::abs(l.t_s - t_s) < std::abs(r.t_s - t_s);
+        });
+    return (p.T_world_body.translation().z() - a.T_world_body.translation().z()) -
+           (truth(p).translation().z() - truth(a).translation().z());
+  };
+  const auto steep = [&](const StampedPose& p) {
+    return std::abs(roll_pitch_yaw(truth(p).linear()).y()) > deg2rad(13.0);
+  };
+  double last_crossing_s = -1e9;
+  for (std::size_t k = 1; k < poses.size(); ++k) {
+    const double t_s = poses[k].t_s;
+    if (steep(poses[k]) == steep(poses[k - 1]) || t_s - last_crossing_s < 4.0 ||
+        t_s + 2.0 > poses.back().t_s)
+      continue;
+    last_crossing_s = t_s;
+    run.height_jumps_m.push_back(height_error_m(t_s + 2.0) - height_error_m(t_s - 2.0));
+  }
   std::printf(
       "%.0f m driven, displacement error %.2f m, %d fallback scans, %d in transition, "
       "longest %.2f s, tilt error %.2f deg rms, %.2f deg max\n",
@@ -341,6 +364,25 @@ TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   EXPECT_GT(off.fallbacks, 5);
   EXPECT_EQ(off.transitions, 0);
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
+}
+
+TEST(Height, CrossesTheCrestAndTheFootOfARampWithoutAJump) {
+  // The height of each scan is set so that the body's displacement lies in its chassis plane.
+  // The body origin (base_link, above the wheels) moves so; the radar, 0.92 m from it along
+  // FoMo's vehicle, swings out of that plane by 0.92 m x the pitch change, 0.4 m over the 26 deg
+  // crest. Before the body origin was used, each crest and foot put a jump of that size into the
+  // height (seed 2, first 80 s: -0.62, +0.74 and -0.25 m; now -0.20, +0.34 and -0.21 m), and
+  // FoMo's Kabsch alignment on the first quarter of a run tilts the whole run by it.
+  const auto run = run_over_the_crest([](OdometryConfig&) {});
+  ASSERT_GE(run.height_jumps_m.size(), 2u);
+  double worst_m = 0, sum_m = 0;
+  for (double j : run.height_jumps_m) {
+    std::printf("height error change over a crest or foot: %+.2f m\n", j);
+    worst_m = std::max(worst_m, std::abs(j));
+    sum_m += std::abs(j);
+  }
+  EXPECT_LT(worst_m, 0.45);
+  EXPECT_LT(sum_m / double(run.height_jumps_m.size()), 0.3);
 }
 
 TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {

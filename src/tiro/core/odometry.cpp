@@ -762,34 +762,47 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
 }
 
 // Output (Sec. III): the registered 2-D pose (x, y, yaw in the submap plane) lifted to 6-DoF
-// with the IMU's roll and pitch. Height is chosen so that the displacement since the previous
-// scan lies in the vehicle's own plane (mean of the previous and current radar normals): a
-// ground vehicle moves along its chassis plane, which on a 28 deg slope is far from the
-// submap's plane. A failed registration keeps the prior.
+// with the IMU's roll and pitch. Height is chosen so that the body origin's displacement since
+// the previous scan lies in the vehicle's own plane (mean of the previous and current radar
+// normals): a ground vehicle moves along its chassis plane, which on a 28 deg slope is far from
+// the submap's plane. It is the body origin (base_link, above the wheels' contact centre) that
+// moves so, not the radar: a radar a lever L along the vehicle from it swings out of that
+// plane by L x the pitch change, 0.1 m per sweep and 0.4 m over a ramp's crest for FoMo's
+// 0.92 m. A failed registration keeps the prior.
 void Odometry::lift_to_6dof(ScanState& s, ScanDiagnostics& d) {
   if (d.status == ScanStatus::kRegistrationFailed) return;
+  const Eigen::Isometry3d& T_world_sub = s.submap->T_world_anchor;
   Eigen::Isometry3d T_sub_scan = Eigen::Isometry3d::Identity();
   T_sub_scan.linear() = rot_z(angle_of(s.icp.T_target_source)) * s.R_tilt;
+  // The scan's orientation as it will be written: the registration's, or with an IMU the IMU's
+  // roll and pitch under the registered heading (dyaw corrects the predicted heading).
+  const Eigen::Matrix3d R_world_icp = T_world_sub.linear() * T_sub_scan.linear();
+  const bool from_imu = cfg_.imu.source != OrientationSource::kNone;
+  const double dyaw =
+      from_imu ? wrap_angle(heading_of(R_world_icp) - heading_of(s.T_pred.linear())) : 0.0;
+  const Eigen::Matrix3d R_world_scan =
+      from_imu ? rot_z(dyaw) * R_world_radar(s.t0_us) : R_world_icp;
   const Eigen::Vector2d xy = s.icp.T_target_source.translation();
   double z = 0.0;
   if (have_pose_) {
-    const Eigen::Isometry3d T_sub_prev = s.submap->T_world_anchor.inverse() * T_world_radar_;
+    const Eigen::Isometry3d T_sub_prev = T_world_sub.inverse() * T_world_radar_;
     const Eigen::Vector3d n =
         (T_sub_scan.linear().col(2) + T_sub_prev.linear().col(2)).normalized();
     const Eigen::Vector3d p = T_sub_prev.translation();
+    // The body origin's swing about the radar between the two written attitudes (these
+    // telescope over a run, so the swing adds no drift).
+    const Eigen::Vector3d r_base = cfg_.T_base_radar.inverse().translation();
+    const Eigen::Vector3d swing =
+        T_world_sub.linear().transpose() * (R_world_scan - T_world_radar_.linear()) * r_base;
     z = std::abs(n.z()) > 0.3
-            ? p.z() - (n.x() * (xy.x() - p.x()) + n.y() * (xy.y() - p.y())) / n.z()
+            ? p.z() - (n.x() * (xy.x() - p.x()) + n.y() * (xy.y() - p.y()) + n.dot(swing)) / n.z()
             : 0.0;
   }
   T_sub_scan.translation() << xy, z;
-  const Eigen::Isometry3d T_icp = s.submap->T_world_anchor * T_sub_scan;
-  if (cfg_.imu.source == OrientationSource::kNone) {
-    s.T_est = T_icp;
-  } else {
-    // Heading from the registration, roll/pitch from the IMU.
-    const double dyaw = wrap_angle(heading_of(T_icp.linear()) - heading_of(s.T_pred.linear()));
+  s.T_est.translation() = T_world_sub * T_sub_scan.translation();
+  s.T_est.linear() = R_world_scan;
+  if (from_imu) {
     yaw_correction_ = wrap_angle(yaw_correction_ + dyaw);
-    s.T_est.linear() = R_world_radar(s.t0_us);
     d.heading_correction_deg = rad2deg(dyaw);
     if (s.icp.yaw_information_pairs > 0) {
       const double innovation = dyaw * (s.icp.yaw_information_pairs + s.icp.yaw_information_prior) /
@@ -798,7 +811,6 @@ void Odometry::lift_to_6dof(ScanState& s, ScanDiagnostics& d) {
       update_yaw_bias(s, d, innovation);
     }
   }
-  s.T_est.translation() = T_icp.translation();
 }
 
 // Online up-axis gyro bias (imu.online_yaw_bias): a two-state Kalman filter whose measurement is
