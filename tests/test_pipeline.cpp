@@ -264,6 +264,9 @@ struct CrestRun {
   /// Change of the height error (estimate against truth, both from the first pose) from 2 s
   /// before to 2 s after each point where the true |pitch| crosses 13 deg: a crest or a foot.
   std::vector<double> height_jumps_m;
+  /// Mean horizontal error of the body's step from the previous scan (each in the previous body
+  /// frame, estimate against truth) over the scans in a tilt transition.
+  double transition_step_error_m = 0;
 };
 CrestRun run_quarry(unsigned seed, double duration_s,
                     const std::function<void(OdometryConfig&)>& tweak) {
@@ -273,6 +276,7 @@ CrestRun run_quarry(unsigned seed, double duration_s,
   OdometryConfig cfg;
   tweak(cfg);
   std::vector<StampedPose> poses;
+  std::vector<bool> in_transition;
   CrestRun run;
   double transition_from_s = -1;
   stream_sim(sim, cfg, [&](const ScanResult& r) {
@@ -284,7 +288,10 @@ CrestRun run_quarry(unsigned seed, double duration_s,
       if (transition_from_s < 0) transition_from_s = r.pose.t_s;
       run.longest_transition_s = std::max(run.longest_transition_s, r.pose.t_s - transition_from_s);
     }
-    if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
+    if (r.diag.status != ScanStatus::kImuNotReady) {
+      poses.push_back(r.pose);
+      in_transition.push_back(r.diag.tilt_transition);
+    }
   });
   const auto truth = [&](const StampedPose& p) {
     return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
@@ -306,6 +313,17 @@ CrestRun run_quarry(unsigned seed, double duration_s,
     run.tilt_error_max_deg = std::max(run.tilt_error_max_deg, e_deg);
   }
   run.tilt_error_rms_deg = std::sqrt(sum_sq / double(poses.size()));
+  double step_error_sum_m = 0;
+  for (std::size_t k = 1; k < poses.size(); ++k) {
+    if (!in_transition[k]) continue;
+    const auto step = [](const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
+      return Eigen::Vector3d(from.linear().transpose() * (to.translation() - from.translation()));
+    };
+    const Eigen::Vector3d e = step(poses[k - 1].T_world_body, poses[k].T_world_body) -
+                              step(truth(poses[k - 1]), truth(poses[k]));
+    step_error_sum_m += e.head<2>().norm();
+  }
+  if (run.transitions > 0) run.transition_step_error_m = step_error_sum_m / run.transitions;
   const auto height_error_m = [&](double t_s) {
     const auto& p =
         *std::min_element(poses.begin(), poses.end(), [&](const auto& l, const auto& r) {
@@ -328,9 +346,10 @@ CrestRun run_quarry(unsigned seed, double duration_s,
   }
   std::printf(
       "%.0f m driven, displacement error %.2f m, %d fallback scans, %d in transition, "
-      "longest %.2f s, tilt error %.2f deg rms, %.2f deg max\n",
+      "longest %.2f s (step error %.3f m), tilt error %.2f deg rms, %.2f deg max\n",
       d_gt.head<2>().norm(), run.displacement_error_m, run.fallbacks, run.transitions,
-      run.longest_transition_s, run.tilt_error_rms_deg, run.tilt_error_max_deg);
+      run.longest_transition_s, run.transition_step_error_m, run.tilt_error_rms_deg,
+      run.tilt_error_max_deg);
   return run;
 }
 
@@ -416,6 +435,21 @@ TEST(TiltTransition, RestartVelocityFromAFitOfThePositionsOnARollingFloor) {
               pairs.displacement_error_m, fitted.displacement_error_m);
   EXPECT_GT(fitted.transitions, 10);
   EXPECT_LT(fitted.displacement_error_m, 0.5 * pairs.displacement_error_m);
+}
+
+TEST(TiltTransition, CarriedScansTurnTheRadarAboutTheImu) {
+  // A transition carries the velocity the accelerometer measures, fitted on the IMU's positions:
+  // the IMU's. The radar, on a lever of 1.3 m from it on tiro's vehicle (0.67 m above it), turns
+  // about it as the pitch changes: 0.3 m horizontally over the crest of seed 2's ramp. Carried
+  // as the radar's own, the velocity left that swing out, and the carried steps ran 0.04-0.10 m
+  // per sweep ahead of the truth there. Measured (mean step error over the carried scans): crest
+  // 0.048 -> 0.035 m, rolling floor 0.050 -> 0.039 m.
+  const auto crest = run_over_the_crest(transition_guard(2.5, 3));
+  const auto floor = run_quarry(4, 86, transition_guard(2.5, 3));
+  EXPECT_GT(crest.transitions, 3);
+  EXPECT_GT(floor.transitions, 10);
+  EXPECT_LT(crest.transition_step_error_m, 0.044);
+  EXPECT_LT(floor.transition_step_error_m, 0.044);
 }
 
 TEST(TiltTransition, CarriesTheVelocityForAtMostTransitionMaxSeconds) {

@@ -316,7 +316,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   predict(s);
   after_tilt_reset(s);
   t = Clock::now();
-  deskew(s, velocity_world_);
+  deskew(s, s.in_transition ? predicted_radar_velocity(s) : velocity_world_);
   d.ms_deskew = ms_since(t);
   t = Clock::now();
   find_submap(s, d);
@@ -535,6 +535,7 @@ bool Odometry::carry_over_gap(ScanState& s, bool was_in) {
     Eigen::Vector3d v_b;
     if (!pair_velocity_before(end_us, previous_gap_end_us_, v_b)) return false;
     velocity_world_ = v_b + (imu_dv_at(t_prev_us_) - imu_dv_at(end_us));
+    velocity_point_in_radar_ = imu_in_radar();
     transition_start_us_ = s.t0_us;
   }
   carrying_gap_ = true;
@@ -592,6 +593,7 @@ void Odometry::enter_transition(ScanState& s) {
   const Eigen::Vector3d dv = imu_dv_at(t_prev_us_) - imu_dv_at(end_us);
   if (dv.norm() > c.velocity_max_accel_m_s2 * std::max(t_bp, 1e-3)) return;
   velocity_world_ = v_b + dv;
+  velocity_point_in_radar_ = imu_in_radar();
   transition_start_us_ = s.t0_us;
   s.in_transition = in_transition_ = true;
 }
@@ -605,7 +607,11 @@ void Odometry::predict(ScanState& s) const {
   if (have_pose_) {
     const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
     if (velocity_filter() || s.in_transition) s.imu_dv = imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_);
-    s.T_pred.translation() = T_world_radar_.translation() + (velocity_world_ + 0.5 * s.imu_dv) * dt;
+    // The point the velocity belongs to moves with it; the radar turns about that point with
+    // the attitude (a lever's swing, for the IMU's velocity).
+    const Eigen::Vector3d& r = velocity_point_in_radar_;
+    const Eigen::Vector3d p_moved = T_world_radar_ * r + (velocity_world_ + 0.5 * s.imu_dv) * dt;
+    s.T_pred.translation() = p_moved - s.T_pred.linear() * r;
   } else {
     // First scan: the body is at the origin.
     s.T_pred.translation() = -(s.T_pred.linear() * cfg_.T_base_radar.inverse().translation());
@@ -645,6 +651,14 @@ void Odometry::after_tilt_reset(ScanState& s) {
                                                            rad2deg(reset_heading_rad_)));
   }
   submaps_.end_checkpoint();
+}
+
+// The radar's own mean velocity from the previous pose to the prior, for the first deskew pass
+// of a carried scan: the velocity carried is the IMU's, which differs by the lever's swing.
+Eigen::Vector3d Odometry::predicted_radar_velocity(const ScanState& s) const {
+  const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
+  if (!have_pose_ || dt <= 0) return Eigen::Vector3d::Zero();
+  return (s.T_pred.translation() - T_world_radar_.translation()) / dt;
 }
 
 // 3-D deskew (Sec. III): every point into the radar frame at the earliest azimuth, with the
@@ -880,7 +894,11 @@ void Odometry::update_along_track_accel(const Eigen::Vector3d* p_imu_world, std:
 }
 
 Eigen::Vector3d Odometry::imu_position(const Eigen::Isometry3d& T_world_radar) const {
-  return T_world_radar * (cfg_.T_base_radar.inverse() * cfg_.T_base_imu).translation();
+  return T_world_radar * imu_in_radar();
+}
+
+Eigen::Vector3d Odometry::imu_in_radar() const {
+  return (cfg_.T_base_radar.inverse() * cfg_.T_base_imu).translation();
 }
 
 // Velocity for the next prior and submap management (Sec. III): the deskewed scan is merged
@@ -901,6 +919,7 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
     if (d.status == ScanStatus::kNoSubmap) {
       // The paper's conservative reset: no registration, so the pose holds and v = 0.
       velocity_world_.setZero();
+      velocity_point_in_radar_.setZero();
       registered_velocity_world_.setZero();
       velocity_known_ = false;
       s.T_est.translation() = T_world_radar_.translation();
@@ -908,12 +927,14 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
       // The prior was used because the registration was rejected; the velocity that led
       // there is suspect, so start the next scan from rest rather than compounding it.
       velocity_world_.setZero();
+      velocity_point_in_radar_.setZero();
       registered_velocity_world_.setZero();
       velocity_known_ = false;
     } else if (dt > 0) {
-      const Eigen::Vector3d v_registered =
-          (s.T_est.translation() - T_world_radar_.translation()) / dt;
       registered_velocity_world_ = (p_imu - imu_position(T_world_radar_)) / dt;
+      // The registered velocity of the point velocity_world_ belongs to (for the filter).
+      const Eigen::Vector3d& r = velocity_point_in_radar_;
+      const Eigen::Vector3d v_registered = (s.T_est * r - T_world_radar_ * r) / dt;
       // The filter needs a velocity to carry: the first registration, and the first after a
       // reset to rest or an IMU gap, set it directly (as the paper's prior does every scan).
       // An implausible acceleration means the attitude that removes gravity is off (after an
@@ -928,7 +949,8 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
         const double w = cap > 0 && innovation.norm() > cap ? cap / innovation.norm() : 1.0;
         velocity_world_ = v_imu + cfg_.imu.velocity_gain * w * innovation;
       } else {
-        velocity_world_ = v_registered;
+        velocity_world_ = (s.T_est.translation() - T_world_radar_.translation()) / dt;
+        velocity_point_in_radar_.setZero();
       }
       velocity_known_ = true;
       if (cfg_.imu.source == OrientationSource::kNone)
@@ -952,7 +974,7 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   const auto keep_us = static_cast<std::int64_t>(
       (cfg_.imu.transition_window_s + std::max(2.0, cfg_.imu.transition_lookback_s + 0.5)) * 1e6);
   if (cfg_.imu.source == OrientationSource::kMadgwick) {
-    past_scans_.push_back({s.t0_us, s.T_est.translation(), s.in_transition});
+    past_scans_.push_back({s.t0_us, imu_position(s.T_est), s.in_transition});
     while (past_scans_.size() > 2 && past_scans_.front().t_us < t_prev_us_ - keep_us)
       past_scans_.pop_front();
   }

@@ -387,6 +387,7 @@ class Odometry : public OdometryMethod {
   void enter_transition(ScanState& s);
   void predict(ScanState& s) const;
   void deskew(ScanState& s, const Eigen::Vector3d& velocity_world_m_s) const;
+  Eigen::Vector3d predicted_radar_velocity(const ScanState& s) const;
   void after_tilt_reset(ScanState& s);
   void find_submap(ScanState& s, ScanDiagnostics& d);
   void tilt_filter(const ScanState& s, std::vector<Eigen::Vector2d>& source,
@@ -409,6 +410,7 @@ class Odometry : public OdometryMethod {
   /// Where the IMU is for a radar pose: the accelerometer's own motion is what the gravity
   /// reference removes, and a radar on a lever swings on a crest where the IMU does not.
   Eigen::Vector3d imu_position(const Eigen::Isometry3d& T_world_radar) const;
+  Eigen::Vector3d imu_in_radar() const;  ///< the IMU's origin in the radar frame
   bool velocity_filter() const;
   /// The registered velocity at end_us over the lookback before it (false: too few scans):
   /// a fit of the positions (imu.transition_lookback_s) or the mean of scan pairs over 1.5 s.
@@ -477,7 +479,12 @@ class Odometry : public OdometryMethod {
   bool have_pose_ = false;
   Eigen::Isometry3d T_world_radar_ = Eigen::Isometry3d::Identity();
   std::int64_t t_prev_us_ = 0;
+  /// Velocity for the prior and the filter, of the point velocity_point_in_radar_.
   Eigen::Vector3d velocity_world_ = Eigen::Vector3d::Zero();
+  /// The point of the vehicle velocity_world_ belongs to, in the radar frame: the radar's origin
+  /// when it comes from the registration, the IMU's while the accelerometer carries it (a tilt
+  /// transition, an IMU gap), as the fits measure it on the IMU's positions.
+  Eigen::Vector3d velocity_point_in_radar_ = Eigen::Vector3d::Zero();
   /// Registered positions (odometry world) over the last imu.accel_window_s, for the
   /// along-track acceleration.
   std::deque<std::pair<std::int64_t, Eigen::Vector3d>> track_;
@@ -491,8 +498,8 @@ class Odometry : public OdometryMethod {
   /// an IMU gap.
   Eigen::Vector3d registered_velocity_world_ = Eigen::Vector3d::Zero();
   bool velocity_known_ = false;  ///< velocity_world_ came from a registration, not a reset
-  /// Pose time and position of the recent scans (imu.transition_tilt_deg): the velocity a tilt
-  /// transition restarts from is measured on them.
+  /// Pose time and IMU position (imu_position) of the recent scans (imu.transition_tilt_deg): the
+  /// velocity a tilt transition restarts from is measured on them, the IMU's as carried.
   struct PastScan {
     std::int64_t t_us;
     Eigen::Vector3d p_world;
