@@ -316,7 +316,9 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   predict(s);
   after_tilt_reset(s);
   t = Clock::now();
-  deskew(s, s.in_transition ? predicted_radar_velocity(s) : velocity_world_);
+  // A velocity carried as the IMU's is not the radar's (predicted_radar_velocity).
+  const bool imu_velocity = velocity_point_in_radar_ != Eigen::Vector3d::Zero();
+  deskew(s, imu_velocity ? predicted_radar_velocity(s) : velocity_world_);
   d.ms_deskew = ms_since(t);
   t = Clock::now();
   find_submap(s, d);
@@ -432,8 +434,8 @@ Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
   return (1 - f) * a->second + f * b->second;
 }
 
-// The velocity a tilt transition restarts from, at end_us, from registrations alone
-// (imu.transition_lookback_s): the positions registered since max(end_us - lookback,
+// The IMU's velocity a tilt transition restarts from, at end_us, from registrations alone
+// (imu.transition_lookback_s): the IMU positions registered since max(end_us - lookback,
 // not_before_us), outside any transition, fitted by least squares with p(t) = p_end + integral
 // from end_us to t of R_world_base w, w = (forward, lateral, 0) constant in the vehicle's frame.
 // With the positions of transition scans in it, the fit would feed on its own output on a rolling
@@ -466,7 +468,7 @@ bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_befo
     for (int row = 0; row < 2; ++row) {
       const Eigen::Vector4d j(row == 0, row == 1, A(row, 0), A(row, 1));
       H += j * j.transpose();
-      g += j * it->p_world(row);
+      g += j * it->p_imu_world(row);
     }
     if (used++ == 0) last_us = it->t_us;
     first_us = it->t_us;
@@ -485,8 +487,10 @@ bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_befo
 // accelerometer. The fit of fitted_velocity_before was tried for the gaps too and lost (30 gaps on
 // tiro's quarry: KITTI 2-D median 1.05 -> 1.23 %; the ditch's 3-D 1.33 -> 1.56 %,
 // docs/benchmark.md session 19). Nothing is integrated over an IMU gap, so no pair before one
-// can be brought forward.
-bool Odometry::pair_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
+// can be brought forward. of_imu: the IMU's velocity (a transition's, carried through the lever),
+// else the radar's (a gap's: over a gap the attitude is a bridged guess, and the lever would turn
+// its error into translation, 0.1-0.4 points of KITTI 2-D on gaps in the ditch's trench).
+bool Odometry::pair_velocity_before(std::int64_t end_us, std::int64_t not_before_us, bool of_imu,
                                     Eigen::Vector3d& v_world) const {
   constexpr double kLookback_s = 1.5;
   const auto begin_us =
@@ -502,7 +506,9 @@ bool Odometry::pair_velocity_before(std::int64_t end_us, std::int64_t not_before
     if (dt_s <= 0) continue;
     // Each pair's mean velocity, brought to the end of the lookback by the accelerometer.
     const Eigen::Vector3d half = 0.5 * (imu_dv_at(p1.t_us) - imu_dv_at(p0.t_us));
-    v_sum += (p1.p_world - p0.p_world) / dt_s + half + (imu_dv_at(end_us) - imu_dv_at(p1.t_us));
+    const Eigen::Vector3d dp =
+        of_imu ? p1.p_imu_world - p0.p_imu_world : p1.p_radar_world - p0.p_radar_world;
+    v_sum += dp / dt_s + half + (imu_dv_at(end_us) - imu_dv_at(p1.t_us));
     if (pairs++ == 0) first_us = p0.t_us;
     last_us = p1.t_us;
   }
@@ -533,9 +539,9 @@ bool Odometry::carry_over_gap(ScanState& s, bool was_in) {
     // Nothing is integrated over the gap, so the velocity is the one before it.
     const std::int64_t end_us = std::min(gap_start_us_, t_prev_us_);
     Eigen::Vector3d v_b;
-    if (!pair_velocity_before(end_us, previous_gap_end_us_, v_b)) return false;
+    if (!pair_velocity_before(end_us, previous_gap_end_us_, false, v_b)) return false;
     velocity_world_ = v_b + (imu_dv_at(t_prev_us_) - imu_dv_at(end_us));
-    velocity_point_in_radar_ = imu_in_radar();
+    velocity_point_in_radar_.setZero();
     transition_start_us_ = s.t0_us;
   }
   carrying_gap_ = true;
@@ -587,7 +593,7 @@ void Odometry::enter_transition(ScanState& s) {
   Eigen::Vector3d v_b;
   const bool measured = cfg_.imu.transition_lookback_s > 0
                             ? fitted_velocity_before(end_us, after_gap_us, v_b)
-                            : pair_velocity_before(end_us, after_gap_us, v_b);
+                            : pair_velocity_before(end_us, after_gap_us, true, v_b);
   if (!measured) return;
   const double t_bp = double(t_prev_us_ - end_us) * 1e-6;
   const Eigen::Vector3d dv = imu_dv_at(t_prev_us_) - imu_dv_at(end_us);
@@ -654,7 +660,7 @@ void Odometry::after_tilt_reset(ScanState& s) {
 }
 
 // The radar's own mean velocity from the previous pose to the prior, for the first deskew pass
-// of a carried scan: the velocity carried is the IMU's, which differs by the lever's swing.
+// while the velocity carried is the IMU's (it differs by the lever's swing).
 Eigen::Vector3d Odometry::predicted_radar_velocity(const ScanState& s) const {
   const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
   if (!have_pose_ || dt <= 0) return Eigen::Vector3d::Zero();
@@ -974,7 +980,7 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   const auto keep_us = static_cast<std::int64_t>(
       (cfg_.imu.transition_window_s + std::max(2.0, cfg_.imu.transition_lookback_s + 0.5)) * 1e6);
   if (cfg_.imu.source == OrientationSource::kMadgwick) {
-    past_scans_.push_back({s.t0_us, imu_position(s.T_est), s.in_transition});
+    past_scans_.push_back({s.t0_us, s.T_est.translation(), imu_position(s.T_est), s.in_transition});
     while (past_scans_.size() > 2 && past_scans_.front().t_us < t_prev_us_ - keep_us)
       past_scans_.pop_front();
   }

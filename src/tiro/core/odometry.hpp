@@ -147,6 +147,9 @@ struct ImuConfig {
   /// docs/benchmark.md, sessions 12-13. With transition_lookback_s 3, over 30 IMU gaps each of
   /// tiro's quarry and the independent ditch, KITTI 2-D median 1.12 and 0.69 % (1.25 and 0.69 %
   /// with gap_heading_translation_sigma_m), against the default's 0.92 and 0.85 % (session 20).
+  /// The carried velocity is the IMU's, and the prediction turns the radar about the IMU through
+  /// the lever. Over 27 sessions the KITTI 2-D medians are 0.66 % (tiro quarry), 0.66 % (ditch)
+  /// and 0.53 % (independent quarry), against the default's 0.92, 0.69 and 0.82 % (session 22).
   /// 0..45.
   double transition_tilt_deg = 0.0;
   /// Span over which the tilt change of transition_tilt_deg is measured, s. Default 1 (the
@@ -416,7 +419,7 @@ class Odometry : public OdometryMethod {
   /// a fit of the positions (imu.transition_lookback_s) or the mean of scan pairs over 1.5 s.
   bool fitted_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
                               Eigen::Vector3d& v_world) const;
-  bool pair_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
+  bool pair_velocity_before(std::int64_t end_us, std::int64_t not_before_us, bool of_imu,
                             Eigen::Vector3d& v_world) const;
   Eigen::Matrix3d R_world_base(std::int64_t t_us) const;
   /// The sweep overlaps the latest IMU gap or ends before the attitude test after it.
@@ -482,8 +485,8 @@ class Odometry : public OdometryMethod {
   /// Velocity for the prior and the filter, of the point velocity_point_in_radar_.
   Eigen::Vector3d velocity_world_ = Eigen::Vector3d::Zero();
   /// The point of the vehicle velocity_world_ belongs to, in the radar frame: the radar's origin
-  /// when it comes from the registration, the IMU's while the accelerometer carries it (a tilt
-  /// transition, an IMU gap), as the fits measure it on the IMU's positions.
+  /// (from the registration, and over an IMU gap), or the IMU's while a tilt transition carries
+  /// it (its fits measure it on the IMU's positions).
   Eigen::Vector3d velocity_point_in_radar_ = Eigen::Vector3d::Zero();
   /// Registered positions (odometry world) over the last imu.accel_window_s, for the
   /// along-track acceleration.
@@ -498,11 +501,12 @@ class Odometry : public OdometryMethod {
   /// an IMU gap.
   Eigen::Vector3d registered_velocity_world_ = Eigen::Vector3d::Zero();
   bool velocity_known_ = false;  ///< velocity_world_ came from a registration, not a reset
-  /// Pose time and IMU position (imu_position) of the recent scans (imu.transition_tilt_deg): the
-  /// velocity a tilt transition restarts from is measured on them, the IMU's as carried.
+  /// Pose time, radar and IMU positions of the recent scans: the velocity a tilt transition
+  /// (imu.transition_tilt_deg, on the IMU's) or an IMU gap (on the radar's) is carried with is
+  /// measured on them.
   struct PastScan {
     std::int64_t t_us;
-    Eigen::Vector3d p_world;
+    Eigen::Vector3d p_radar_world, p_imu_world;
     bool in_transition;
   };
   std::deque<PastScan> past_scans_;
