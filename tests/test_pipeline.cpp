@@ -443,7 +443,7 @@ TEST(TiltTransition, CarriedScansTurnTheRadarAboutTheImu) {
   // about it as the pitch changes: 0.3 m horizontally over the crest of seed 2's ramp. Carried
   // as the radar's own, the velocity left that swing out, and the carried steps ran 0.04-0.10 m
   // per sweep ahead of the truth there. Measured (mean step error over the carried scans): crest
-  // 0.048 -> 0.035 m, rolling floor 0.050 -> 0.039 m.
+  // 0.048 -> 0.035 m, rolling floor 0.050 -> 0.040 m.
   const auto crest = run_over_the_crest(transition_guard(2.5, 3));
   const auto floor = run_quarry(4, 86, transition_guard(2.5, 3));
   EXPECT_GT(crest.transitions, 3);
