@@ -148,8 +148,8 @@ struct ImuConfig {
   /// tiro's quarry and the independent ditch, KITTI 2-D median 1.12 and 0.69 % (1.25 and 0.69 %
   /// with gap_heading_translation_sigma_m), against the default's 0.92 and 0.85 % (session 20).
   /// The carried velocity is the IMU's, and the prediction turns the radar about the IMU through
-  /// the lever. Over 27 sessions the KITTI 2-D medians are 0.66 % (tiro quarry), 0.66 % (ditch)
-  /// and 0.53 % (independent quarry), against the default's 0.92, 0.69 and 0.82 % (session 22).
+  /// the lever. Over 27 sessions the KITTI 2-D medians are 0.65 % (tiro quarry), 0.65 % (ditch)
+  /// and 0.48 % (independent quarry), against the default's 0.92, 0.69 and 0.82 % (session 22).
   /// 0..45.
   double transition_tilt_deg = 0.0;
   /// Span over which the tilt change of transition_tilt_deg is measured, s. Default 1 (the
