@@ -1,5 +1,6 @@
 // `tiro bench`: methods x simulated sequences, run in parallel, resumable, scored in process,
 // then results.csv and a Markdown report with matplotlib figures.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -29,7 +30,12 @@ struct Sequence {
   /// Empty: tiro's simulator. Otherwise a FoMo session folder written by the independent
   /// world's gen.py (generated once, then reused).
   std::string session_dir;
-  std::string name() const { return scenario + "_" + season + "_s" + std::to_string(seed); }
+  std::string name() const {
+    std::string n = scenario + "_" + season + "_s" + std::to_string(seed);
+    // A cut sequence is another sequence: its runs must not be resumed as the full one's.
+    if (duration_s > 0) n += "_first" + std::to_string(int(duration_s)) + "s";
+    return n;
+  }
 };
 
 const char* kSeasons[4] = {"summer", "fall", "winter", "spring"};
@@ -90,6 +96,52 @@ void generate_independent_session(const Sequence& seq, const std::string& genera
   fs::rename(partial, seq.session_dir);
 }
 
+// --variant NAME=METHOD:FILE: METHOD run with FILE on top of its preset, named NAME.
+struct Variant {
+  std::string name, method, config_path;
+};
+
+std::string file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Parses and checks one --variant, and keeps a copy of its YAML under OUT/variants/, which the
+// runs read. Resuming a folder whose copy differs would mix two configurations under one name,
+// so that is refused. Throws std::runtime_error with the reason.
+Variant make_variant(const std::string& spec, const std::string& out) {
+  namespace fs = std::filesystem;
+  const auto eq = spec.find('='), colon = spec.find(':', eq == std::string::npos ? 0 : eq);
+  if (eq == std::string::npos || colon == std::string::npos)
+    throw std::runtime_error("expected NAME=METHOD:FILE, e.g. guard=tiro:guard.yaml");
+  Variant v{spec.substr(0, eq), spec.substr(eq + 1, colon - eq - 1), spec.substr(colon + 1)};
+  const auto known = all_method_names();
+  if (v.name.empty() || v.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVW"
+                                                 "XYZ0123456789_.-") != std::string::npos)
+    throw std::runtime_error("the name '" + v.name + "' must be letters, digits, '_', '.' or '-'");
+  if (std::find(known.begin(), known.end(), v.name) != known.end())
+    throw std::runtime_error("the name '" + v.name + "' is a method's; choose another");
+  if (std::find(known.begin(), known.end(), v.method) == known.end())
+    throw std::runtime_error("unknown method '" + v.method + "'");
+  if (!fs::is_regular_file(v.config_path))
+    throw std::runtime_error("configuration file " + v.config_path + " not found");
+  RunOptions opt;
+  opt.method = v.method;
+  opt.config_path = v.config_path;
+  check_method_config(opt);  // names the user's file in its message
+  const fs::path copy = fs::path(out) / "variants" / (v.name + ".yaml");
+  const std::string text = file_text(v.config_path);
+  if (fs::exists(copy) && file_text(copy) != text)
+    throw std::runtime_error(copy.string() + " holds another configuration for '" + v.name +
+                             "', which its finished runs used; pass another --out or name");
+  fs::create_directories(copy.parent_path());
+  std::ofstream(copy, std::ios::binary) << text;
+  v.config_path = copy.string();
+  return v;
+}
+
 double num(const nlohmann::json& j, const char* k) {
   return j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN;
 }
@@ -123,7 +175,8 @@ Runner add_bench_command(CLI::App& app) {
   struct Args {
     std::string out = "out/bench";
     bool quick = false, no_report = false, report_only = false;
-    std::vector<std::string> methods;
+    std::vector<std::string> methods, variant_specs;
+    double duration_s = 0;
     int jobs = 0;
     std::string suite = "paper";
     int seeds = 3;
@@ -138,6 +191,14 @@ Runner add_bench_command(CLI::App& app) {
   cmd->add_option("--methods", a->methods, "methods to run (default: all implemented)")
       ->delimiter(',')
       ->check(CLI::IsMember(all_method_names()));
+  cmd->add_option("--variant", a->variant_specs,
+                  "NAME=METHOD:FILE: also run METHOD with the YAML FILE on top of its preset, "
+                  "named NAME in the results (repeatable), e.g. guard=tiro:guard.yaml")
+      ->take_all();
+  cmd->add_option("--duration", a->duration_s,
+                  "simulated suites: only the first S seconds of each sequence (a smoke test; "
+                  "its runs are kept apart from the full sequences')")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--jobs", a->jobs,
                   "sequences simulated in parallel, each streamed into all methods (default: "
                   "number of cores)")
@@ -170,9 +231,29 @@ Runner add_bench_command(CLI::App& app) {
                    a->generator.c_str());
       return 2;
     }
-    const auto seqs = a->suite == "independent" ? independent_protocol(a->out, a->seeds)
-                      : a->quick                ? quick_protocol()
-                                                : paper_protocol();
+    if (a->suite == "independent" && a->duration_s > 0) {
+      std::fprintf(stderr, "tiro bench: --duration is for the simulated suites\n");
+      return 2;
+    }
+    std::vector<Variant> variants;
+    for (const auto& spec : a->variant_specs) {
+      try {
+        variants.push_back(make_variant(spec, a->out));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "tiro bench: --variant %s: %s\n", spec.c_str(), e.what());
+        return 2;
+      }
+      for (std::size_t k = 0; k + 1 < variants.size(); ++k)
+        if (variants[k].name == variants.back().name) {
+          std::fprintf(stderr, "tiro bench: --variant %s: the name is given twice\n", spec.c_str());
+          return 2;
+        }
+      methods.push_back(variants.back().name);
+    }
+    auto seqs = a->suite == "independent" ? independent_protocol(a->out, a->seeds)
+                : a->quick                ? quick_protocol()
+                                          : paper_protocol();
+    for (auto& q : seqs) q.duration_s = a->duration_s;
     struct Job {
       Sequence seq;
       std::string method;
@@ -232,6 +313,12 @@ Runner add_bench_command(CLI::App& app) {
         for (std::size_t k = 0; k < todo.size(); ++k) {
           RunOptions opt;
           opt.method = todo[k];
+          for (const auto& v : variants)
+            if (v.name == todo[k]) {
+              opt.method = v.method;
+              opt.config_path = v.config_path;
+              opt.label = v.name;
+            }
           opt.progress = false;
           opt.print_config = false;
           const fs::path tmp = (seq_dir / todo[k]).string() + ".partial";
@@ -327,6 +414,14 @@ Runner add_bench_command(CLI::App& app) {
         {"runs_expected", jobs.size()},
         {"runs_missing", missing},
         {"methods", methods},
+        {"variants",
+         [&] {
+           nlohmann::json j = nlohmann::json::object();
+           for (const auto& v : variants)
+             j[v.name] = {{"method", v.method}, {"config", v.config_path}};
+           return j;
+         }()},
+        {"duration_s", a->duration_s},
         {"sequences", seqs.size()}}.dump(2);
     if (!a->no_report && !run_figure_script({"bench", a->out})) return 1;
     return (missing == 0 || a->report_only) ? 0 : 1;

@@ -75,6 +75,20 @@ bool needs_imu(const std::string& method) {
   return method != "radar-only" && std::find(names.begin(), names.end(), method) != names.end();
 }
 
+void check_method_config(const RunOptions& opt) {
+  if (opt.method == "orora") {
+    OroraConfig cfg;
+    if (!opt.config_path.empty()) io::load_orora_config(opt.config_path, cfg);
+  } else if (opt.method == "cfear") {
+    CfearConfig cfg;
+    if (!opt.config_path.empty()) io::load_cfear_config(opt.config_path, cfg);
+  } else {
+    OdometryConfig cfg = io::odometry_preset(opt.method);
+    if (!opt.config_path.empty()) io::load_odometry_config(opt.config_path, cfg);
+    io::validate(cfg);
+  }
+}
+
 std::unique_ptr<OdometryMethod> make_method(const RunOptions& opt, const io::SequenceSource& src,
                                             std::string* config_yaml) {
   return make_method(opt, src.calibration(), config_yaml);
@@ -160,7 +174,7 @@ MethodRun::MethodRun(const io::SequenceSource& src, const RunOptions& requested,
   std::ofstream(fs::path(out_dir) / "config.yaml") << cfg_yaml;
   if (opt.print_config)
     std::fprintf(stderr, "effective configuration (%s):\n%s", opt.method.c_str(), cfg_yaml.c_str());
-  impl_->sum.method = opt.method;
+  impl_->sum.method = opt.label.empty() ? opt.method : opt.label;
   impl_->sum.sequence = src.name();
   const fs::path diag_path = fs::path(out_dir) / "diagnostics.csv";
   impl_->diag = std::fopen(diag_path.c_str(), "w");

@@ -28,6 +28,8 @@ struct RunSummary {
 struct RunOptions {
   std::string method = "tiro";
   std::string config_path;  ///< optional YAML on top of the method preset
+  /// Name the run goes by in summary.json (a bench variant's); empty: the method's.
+  std::string label;
   bool progress = true;
   bool print_config = true;
   /// Threads for a run: 1 decodes and estimates one after the other; N > 1 decodes up to
@@ -45,6 +47,10 @@ std::vector<std::string> all_method_names();
 /// true for the methods that read the IMU (tiro, its ablations, gyro-prior). On a source without
 /// one, MethodRun runs radar-only instead and records a warning.
 bool needs_imu(const std::string& method);
+
+/// Loads and validates opt.config_path against opt.method's configuration (unknown keys, ranges)
+/// without building the method. Throws ConfigError naming the file and what is wrong.
+void check_method_config(const RunOptions& opt);
 
 /// Builds the method (preset + YAML + extrinsics from the source's calibration) and writes
 /// its effective configuration to *config_yaml. Throws ConfigError for unknown methods/keys.
