@@ -238,16 +238,18 @@ double heading_rad(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0
 
 // Streams every scan of `sim` (with the IMU up to the end of each sweep) into tiro configured by
 // `cfg` plus the simulator's extrinsics, and hands each result to `on_scan`.
+// `keep_imu` drops the IMU samples it returns false for (an IMU gap).
 void stream_sim(const sim::Simulator& sim, OdometryConfig cfg,
-                const std::function<void(const ScanResult&)>& on_scan) {
+                const std::function<void(const ScanResult&)>& on_scan,
+                const std::function<bool(std::int64_t)>& keep_imu = {}) {
   const auto imu = sim.imu();
   io::set_extrinsics(cfg, sim.calibration());
   Odometry odom(cfg);
   std::size_t next = 0;
   for (std::size_t i = 0; i < sim.num_scans(); ++i) {
     const PolarScan scan = sim.scan(i);
-    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
-      odom.add_imu(imu[next++]);
+    for (; next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back(); ++next)
+      if (!keep_imu || keep_imu(imu[next].t_us)) odom.add_imu(imu[next]);
     on_scan(odom.add_scan(scan));
   }
 }
@@ -596,6 +598,47 @@ TEST(Attitude, RecoveryAfterAnImuGapAveragesOutTheVehicleAcceleration) {
   const double rms_deg = std::sqrt(sum / n);
   std::printf("tilt error rms 5-23 s after the gap: %.2f deg\n", rms_deg);
   EXPECT_LT(rms_deg, 1.0);
+}
+
+TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
+  // tiro's winter quarry, seed 3: a 2 s gap from 57.565 s, over a dip in the quarry floor (one of
+  // the gap sweep's, scripts/diagnostics/imu_gap_sweep.py). The bridge leaves -3.5 deg of pitch
+  // error, which the recovery test does not reset (the accelerometer's low-pass disagrees by less
+  // than imu.recovery_tilt_deg then; with the gap 35 ms later it does), and madgwick_beta alone
+  // takes half a minute to remove. The tilt aid sees the error as gravity leaking into the
+  // accelerometer against the registered positions, and turns it out once a window of them after
+  // the gap is in (at 70 s). Measured: 0.40 deg rms over 72-90 s with it, 1.16 deg without.
+  auto sim_cfg = sim::make_simulator_config("quarry", "winter", 3);
+  sim_cfg.max_duration_s = 90;
+  const sim::Simulator sim(sim_cfg);
+  const std::int64_t t_start_us = sim.imu().front().t_us;
+  const auto in_gap = [&](std::int64_t t_us) {
+    return t_us >= t_start_us + 57'565'000 && t_us <= t_start_us + 59'565'000;
+  };
+  const auto tilt_rms_deg = [&](double window_s) {
+    OdometryConfig cfg;
+    cfg.imu.tilt_aid_window_s = window_s;
+    double sum_sq = 0;
+    int n = 0;
+    stream_sim(
+        sim, cfg,
+        [&](const ScanResult& r) {
+          const auto t_us = std::int64_t(std::llround(r.pose.t_s * 1e6));
+          if (t_us < t_start_us + 72'000'000) return;
+          const Eigen::Vector2d d = (roll_pitch_yaw(r.pose.T_world_body.linear()) -
+                                     roll_pitch_yaw(sim.truth_at_us(t_us).linear()))
+                                        .head<2>();
+          sum_sq += std::pow(rad2deg(d.norm()), 2);
+          ++n;
+        },
+        [&](std::int64_t t_us) { return !in_gap(t_us); });
+    return n > 0 ? std::sqrt(sum_sq / n) : 1e9;
+  };
+  const double aided = tilt_rms_deg(10), unaided = tilt_rms_deg(0);
+  std::printf("tilt error rms 72-90 s, 2 s IMU gap at 57.6 s: %.2f deg aided, %.2f deg not\n",
+              aided, unaided);
+  EXPECT_LT(aided, 0.6);
+  EXPECT_LT(aided, 0.5 * unaided);
 }
 
 TEST(Attitude, FollowsTheTruthOverARampWithTheDefaultGain) {

@@ -480,6 +480,74 @@ bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_befo
   return true;
 }
 
+// The horizontal acceleration the accelerometer misses (imu.tilt_aid_window_s), world frame:
+// the IMU positions registered over the window before end_us (none before not_before_us, none
+// in a transition) fitted per axis with p(t) = p0 + v t + D(t) + 1/2 b t^2, t from end_us, where
+// D is the double integral of the accelerometer's velocity change since end_us (trapezoid, at
+// most 50 ms steps). Needs positions over at least 80 % of the window.
+bool Odometry::horizontal_accel_leak(std::int64_t end_us, std::int64_t not_before_us,
+                                     double window_s, Eigen::Vector2d& leak_m_s2) const {
+  const auto begin_us = std::max(end_us - static_cast<std::int64_t>(window_s * 1e6), not_before_us);
+  constexpr std::int64_t kStep_us = 50'000;
+  std::int64_t t_us = end_us;
+  const Eigen::Vector3d dv_end = imu_dv_at(end_us);
+  Eigen::Vector3d dv_t = Eigen::Vector3d::Zero(), D = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 3, 2> g = Eigen::Matrix<double, 3, 2>::Zero();
+  int used = 0;
+  std::int64_t first_us = 0, last_us = 0;
+  for (auto it = past_scans_.rbegin(); it != past_scans_.rend(); ++it) {
+    if (it->t_us > end_us) continue;
+    if (it->t_us < begin_us) break;
+    while (t_us > it->t_us) {
+      const std::int64_t next_us = std::max(it->t_us, t_us - kStep_us);
+      const Eigen::Vector3d dv_next = imu_dv_at(next_us) - dv_end;
+      D -= 0.5 * (dv_t + dv_next) * (double(t_us - next_us) * 1e-6);
+      t_us = next_us, dv_t = dv_next;
+    }
+    if (it->in_transition) continue;
+    const double tau_s = double(it->t_us - end_us) * 1e-6;
+    const Eigen::Vector3d j(1.0, tau_s, 0.5 * tau_s * tau_s);
+    H += j * j.transpose();
+    for (int axis = 0; axis < 2; ++axis) g.col(axis) += j * (it->p_imu_world(axis) - D(axis));
+    if (used++ == 0) last_us = it->t_us;
+    first_us = it->t_us;
+  }
+  if (used < 5 || double(last_us - first_us) * 1e-6 < 0.8 * window_s) return false;
+  const Eigen::Matrix<double, 3, 2> x = H.ldlt().solve(g);
+  if (!x.allFinite()) return false;
+  leak_m_s2 = x.row(2).transpose();
+  return true;
+}
+
+// imu.tilt_aid_window_s: computed acceleration = R_est f - g z = a + g (E z - z) for a small
+// attitude error E = R_est R_true^T, and the fit sees the opposite of that leak, so the true up
+// lies at E z = (-b / g, 1) in the estimate's world. The smallest rotation that takes it to z is
+// applied to the attitude. Not over an IMU gap (nothing is integrated over one) nor during a
+// tilt reset's recovery, and each window lies after the last correction.
+void Odometry::aid_tilt(std::int64_t t_us) {
+  const ImuConfig& c = cfg_.imu;
+  if (c.tilt_aid_window_s <= 0 || c.source != OrientationSource::kMadgwick || !have_pose_ ||
+      bias_pending_ || recovering_)
+    return;
+  std::int64_t not_before_us = std::max(tilt_aid_us_, recovery_end_us_);
+  if (gaps_ > 0) not_before_us = std::max(not_before_us, gap_end_us_);
+  Eigen::Vector2d leak;
+  if (!horizontal_accel_leak(t_us, not_before_us, c.tilt_aid_window_s, leak)) return;
+  const double norm = leak.norm();
+  if (norm <= c.tilt_aid_min_m_s2) return;
+  leak *= 1.0 - c.tilt_aid_min_m_s2 / norm;
+  // Into Madgwick's world, which the estimate's is turned from by the heading correction.
+  const Eigen::Vector3d b = rot_z(-yaw_correction_) * Eigen::Vector3d(leak.x(), leak.y(), 0.0);
+  const Eigen::Vector3d true_up =
+      Eigen::Vector3d(-b.x() / gravity_m_s2_, -b.y() / gravity_m_s2_, 1.0).normalized();
+  madgwick_.set_orientation((Eigen::Quaterniond::FromTwoVectors(true_up, Eigen::Vector3d::UnitZ()) *
+                             madgwick_.orientation())
+                                .normalized());
+  tilt_aid_us_ = t_us;
+  ++tilt_aids_;
+}
+
 // The velocity an IMU gap is carried with (imu.gap_prior_translation), and a transition's with
 // imu.transition_lookback_s 0: the mean of consecutive pairs of scans outside any transition over
 // the kLookback_s before end_us, none before not_before_us (one sweep's registered velocity
@@ -976,14 +1044,18 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
   t_prev_us_ = s.t0_us;
   have_pose_ = true;
   if (!velocity_known_) in_transition_ = false;
-  // What a tilt transition looks back on: the window and the lookback before it, plus margin.
+  // What a tilt transition looks back on (the window and the lookback before it) and the tilt
+  // aid's window, plus margin.
   const auto keep_us = static_cast<std::int64_t>(
-      (cfg_.imu.transition_window_s + std::max(2.0, cfg_.imu.transition_lookback_s + 0.5)) * 1e6);
+      (std::max({cfg_.imu.transition_window_s + std::max(2.0, cfg_.imu.transition_lookback_s + 0.5),
+                 cfg_.imu.tilt_aid_window_s + 0.5})) *
+      1e6);
   if (cfg_.imu.source == OrientationSource::kMadgwick) {
     past_scans_.push_back({s.t0_us, s.T_est.translation(), imu_position(s.T_est), s.in_transition});
     while (past_scans_.size() > 2 && past_scans_.front().t_us < t_prev_us_ - keep_us)
       past_scans_.pop_front();
   }
+  aid_tilt(s.t0_us);
   // Keep the accelerometer's velocity changes from just before this scan on (and over the
   // span a tilt transition looks back).
   const std::int64_t keep_from_us = t_prev_us_ - keep_us;

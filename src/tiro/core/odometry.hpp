@@ -63,6 +63,27 @@ struct ImuConfig {
   /// a median of 1.72 to 0.80 deg and of 0.59 to 0.35 deg (docs/benchmark.md, session 17).
   /// Default 4 (chosen before measuring). 0 turns the recovery off (no reset either). 0..60.
   double recovery_average_s = 4.0;
+  /// Tilt from the registrations, s: the window over which the registered IMU positions are
+  /// fitted with p(t) = p0 + v t + (the accelerometer's double integral) + 1/2 b t^2 per
+  /// horizontal axis. A tilt error of the attitude leaks gravity into the accelerometer's
+  /// world-frame acceleration, 0.17 m/s^2 per degree horizontally, and b is that leak, so the
+  /// attitude's up is turned by the angle it implies (less tilt_aid_min_m_s2). Then the window
+  /// starts again after the correction. Why: after an IMU gap the attitude keeps 1-3 deg of tilt
+  /// error (under recovery_tilt_deg it is not reset, and a reset's mean holds the acceleration
+  /// the compensation missed), which madgwick_beta takes half a minute to remove. 12 s after a
+  /// gap in tiro's winter quarry b was (-0.25, +0.45) m/s^2 where the truth's leak was (-0.26,
+  /// +0.41), and the aid took the pitch error from -2.3 to +0.2 deg at once. Off by default: on
+  /// 36 gapped runs it halved the larger tilt errors after the gaps (median 0.59 -> 0.53 deg on
+  /// tiro's quarry) but left KITTI 2-D (0.90 -> 0.89 %) and the 3-D APE (1.87 -> 1.88 m) as they
+  /// were, and two of the independent ditch's runs lost 0.06-0.12 m of 3-D APE with a better
+  /// tilt (docs/benchmark.md, session 23). 10 is the value measured: it averages the
+  /// registration jitter down to a few cm/s^2. 0 (default) or 3..60.
+  double tilt_aid_window_s = 0.0;
+  /// The part of the leak the tilt aid leaves alone, m/s^2 (a dead zone: b is shortened by
+  /// this much). On clean runs the fitted leak is off the truth's by 0.05 m/s^2 (median) to
+  /// 0.1 (90th percentile), so smaller leaks are not told apart from the registrations' noise.
+  /// Default 0.1 (0.6 deg). 0..2.
+  double tilt_aid_min_m_s2 = 0.1;
   /// While the gyro bias is unknown (a moving start, before the first rest period), the part
   /// of it that would tilt the attitude without bound is learned from the accelerometer: an
   /// integral term on the angle between the attitude's up and the gravity reference beyond
@@ -419,6 +440,9 @@ class Odometry : public OdometryMethod {
   /// a fit of the positions (imu.transition_lookback_s) or the mean of scan pairs over 1.5 s.
   bool fitted_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
                               Eigen::Vector3d& v_world) const;
+  bool horizontal_accel_leak(std::int64_t end_us, std::int64_t not_before_us, double window_s,
+                             Eigen::Vector2d& leak_m_s2) const;
+  void aid_tilt(std::int64_t t_us);
   bool pair_velocity_before(std::int64_t end_us, std::int64_t not_before_us, bool of_imu,
                             Eigen::Vector3d& v_world) const;
   Eigen::Matrix3d R_world_base(std::int64_t t_us) const;
@@ -471,6 +495,8 @@ class Odometry : public OdometryMethod {
   bool recovering_ = false;             ///< the tilt follows the running mean (recover_after_gap)
   std::int64_t recovery_start_us_ = 0;  ///< the tilt reset after the last gap
   std::int64_t recovery_end_us_ = 0;    ///< its end (imu.recovery_average_s)
+  std::int64_t tilt_aid_us_ = 0;        ///< the last tilt correction (imu.tilt_aid_window_s)
+  int tilt_aids_ = 0;                   ///< how many were made
   bool tilt_reset_ = false;       ///< the reset happened; the first scan after the gap takes it up
   double reset_heading_rad_ = 0;  ///< how far the reset turned the base's heading
   // Moving start: the gyro bias comes from the first later rest period.

@@ -120,6 +120,11 @@ void validate(const OdometryConfig& c) {
   req(c.imu.madgwick_beta >= 0 && c.imu.madgwick_beta <= 10, "imu.madgwick_beta must be in 0..10");
   req(c.imu.recovery_average_s >= 0 && c.imu.recovery_average_s <= 60,
       "imu.recovery_average_s must be in 0..60");
+  req(c.imu.tilt_aid_window_s == 0 ||
+          (c.imu.tilt_aid_window_s >= 3 && c.imu.tilt_aid_window_s <= 60),
+      "imu.tilt_aid_window_s must be 0 (off) or in 3..60");
+  req(c.imu.tilt_aid_min_m_s2 >= 0 && c.imu.tilt_aid_min_m_s2 <= 2,
+      "imu.tilt_aid_min_m_s2 must be in 0..2");
   req(c.imu.recovery_tilt_deg >= 0.5 && c.imu.recovery_tilt_deg <= 45,
       "imu.recovery_tilt_deg must be in 0.5..45");
   req(c.imu.unknown_bias_gain >= 0 && c.imu.unknown_bias_gain <= 0.1,

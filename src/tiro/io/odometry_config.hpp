@@ -28,6 +28,8 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("madgwick_beta", c.imu.madgwick_beta);
     s.field("recovery_tilt_deg", c.imu.recovery_tilt_deg);
     s.field("recovery_average_s", c.imu.recovery_average_s);
+    s.field("tilt_aid_window_s", c.imu.tilt_aid_window_s);
+    s.field("tilt_aid_min_m_s2", c.imu.tilt_aid_min_m_s2);
     s.field("unknown_bias_gain", c.imu.unknown_bias_gain);
     s.field("compensate_acceleration", c.imu.compensate_acceleration);
     s.field("accel_window_s", c.imu.accel_window_s);
