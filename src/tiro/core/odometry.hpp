@@ -72,7 +72,7 @@ struct ImuConfig {
   /// error (under recovery_tilt_deg it is not reset, and a reset's mean holds the acceleration
   /// the compensation missed), which madgwick_beta takes half a minute to remove. 12 s after a
   /// gap in tiro's winter quarry b was (-0.25, +0.45) m/s^2 where the truth's leak was (-0.26,
-  /// +0.41), and the aid took the pitch error from -2.3 to +0.2 deg at once. Off by default: on
+  /// +0.41), and the aid took the pitch error from -2.5 to +0.2 deg within 4 s. Off by default: on
   /// 36 gapped runs it halved the larger tilt errors after the gaps (median 0.59 -> 0.53 deg on
   /// tiro's quarry) but left KITTI 2-D (0.90 -> 0.89 %) and the 3-D APE (1.87 -> 1.88 m) as they
   /// were, and two of the independent ditch's runs lost 0.06-0.12 m of 3-D APE with a better
@@ -80,9 +80,9 @@ struct ImuConfig {
   /// registration jitter down to a few cm/s^2. 0 (default) or 3..60.
   double tilt_aid_window_s = 0.0;
   /// The part of the leak the tilt aid leaves alone, m/s^2 (a dead zone: b is shortened by
-  /// this much). On clean runs the fitted leak is off the truth's by 0.05 m/s^2 (median) to
-  /// 0.1 (90th percentile), so smaller leaks are not told apart from the registrations' noise.
-  /// Default 0.1 (0.6 deg). 0..2.
+  /// this much). On tiro's clean winter quarry s3 the fitted leak is off the truth's by 0.03
+  /// m/s^2 (median) to 0.05 (90th percentile), every scan; the default is twice that, so that
+  /// the registrations' noise alone seldom turns the attitude. Default 0.1 (0.6 deg). 0..2.
   double tilt_aid_min_m_s2 = 0.1;
   /// While the gyro bias is unknown (a moving start, before the first rest period), the part
   /// of it that would tilt the attitude without bound is learned from the accelerometer: an
