@@ -615,14 +615,18 @@ TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
   const auto in_gap = [&](std::int64_t t_us) {
     return t_us >= t_start_us + 57'565'000 && t_us <= t_start_us + 59'565'000;
   };
-  const auto tilt_rms_deg = [&](double window_s) {
+  struct Aided {
+    double tilt_rms_deg, largest_aid_deg;  ///< over 72-90 s; the largest correction, any time
+  };
+  const auto run = [&](double window_s) {
     OdometryConfig cfg;
     cfg.imu.tilt_aid_window_s = window_s;
-    double sum_sq = 0;
+    double sum_sq = 0, largest_aid_deg = 0;
     int n = 0;
     stream_sim(
         sim, cfg,
         [&](const ScanResult& r) {
+          largest_aid_deg = std::max(largest_aid_deg, r.diag.tilt_aid_deg);
           const auto t_us = std::int64_t(std::llround(r.pose.t_s * 1e6));
           if (t_us < t_start_us + 72'000'000) return;
           const Eigen::Vector2d d = (roll_pitch_yaw(r.pose.T_world_body.linear()) -
@@ -632,13 +636,17 @@ TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
           ++n;
         },
         [&](std::int64_t t_us) { return !in_gap(t_us); });
-    return n > 0 ? std::sqrt(sum_sq / n) : 1e9;
+    return Aided{n > 0 ? std::sqrt(sum_sq / n) : 1e9, largest_aid_deg};
   };
-  const double aided = tilt_rms_deg(10), unaided = tilt_rms_deg(0);
-  std::printf("tilt error rms 72-90 s, 2 s IMU gap at 57.6 s: %.2f deg aided, %.2f deg not\n",
-              aided, unaided);
-  EXPECT_LT(aided, 0.6);
-  EXPECT_LT(aided, 0.5 * unaided);
+  const Aided aided = run(10), unaided = run(0);
+  std::printf(
+      "tilt error rms 72-90 s, 2 s IMU gap at 57.6 s: %.2f deg aided (largest correction %.2f "
+      "deg), %.2f deg not\n",
+      aided.tilt_rms_deg, aided.largest_aid_deg, unaided.tilt_rms_deg);
+  EXPECT_LT(aided.tilt_rms_deg, 0.6);
+  EXPECT_LT(aided.tilt_rms_deg, 0.5 * unaided.tilt_rms_deg);
+  EXPECT_GT(aided.largest_aid_deg, 2.0);  // the error the gap left, in one correction
+  EXPECT_EQ(unaided.largest_aid_deg, 0.0);
 }
 
 TEST(Attitude, FollowsTheTruthOverARampWithTheDefaultGain) {

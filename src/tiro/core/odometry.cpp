@@ -330,6 +330,7 @@ ScanResult Odometry::add_scan(const PolarScan& scan) {
   t = Clock::now();
   update_submaps(s, d);
   d.ms_update = ms_since(t);
+  d.tilt_aid_deg = aid_tilt(s.t0_us);
 
   out.pose = {s.t0_us * 1e-6, s.T_est * cfg_.T_base_radar.inverse()};
   d.yaw_bias_rad_s = yaw_bias_rad_s_;
@@ -524,18 +525,18 @@ bool Odometry::horizontal_accel_leak(std::int64_t end_us, std::int64_t not_befor
 // attitude error E = R_est R_true^T, and the fit sees the opposite of that leak, so the true up
 // lies at E z = (-b / g, 1) in the estimate's world. The smallest rotation that takes it to z is
 // applied to the attitude. Not over an IMU gap (nothing is integrated over one) nor during a
-// tilt reset's recovery, and each window lies after the last correction.
-void Odometry::aid_tilt(std::int64_t t_us) {
+// tilt reset's recovery, and each window lies after the last correction. Returns the angle, deg.
+double Odometry::aid_tilt(std::int64_t t_us) {
   const ImuConfig& c = cfg_.imu;
   if (c.tilt_aid_window_s <= 0 || c.source != OrientationSource::kMadgwick || !have_pose_ ||
       bias_pending_ || recovering_)
-    return;
+    return 0;
   std::int64_t not_before_us = std::max(tilt_aid_us_, recovery_end_us_);
   if (gaps_ > 0) not_before_us = std::max(not_before_us, gap_end_us_);
   Eigen::Vector2d leak;
-  if (!horizontal_accel_leak(t_us, not_before_us, c.tilt_aid_window_s, leak)) return;
+  if (!horizontal_accel_leak(t_us, not_before_us, c.tilt_aid_window_s, leak)) return 0;
   const double norm = leak.norm();
-  if (norm <= c.tilt_aid_min_m_s2) return;
+  if (norm <= c.tilt_aid_min_m_s2) return 0;
   leak *= 1.0 - c.tilt_aid_min_m_s2 / norm;
   // Into Madgwick's world, which the estimate's is turned from by the heading correction.
   const Eigen::Vector3d b = rot_z(-yaw_correction_) * Eigen::Vector3d(leak.x(), leak.y(), 0.0);
@@ -545,7 +546,7 @@ void Odometry::aid_tilt(std::int64_t t_us) {
                              madgwick_.orientation())
                                 .normalized());
   tilt_aid_us_ = t_us;
-  ++tilt_aids_;
+  return rad2deg(std::acos(std::clamp(true_up.z(), -1.0, 1.0)));
 }
 
 // The velocity an IMU gap is carried with (imu.gap_prior_translation), and a transition's with
@@ -1055,7 +1056,6 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
     while (past_scans_.size() > 2 && past_scans_.front().t_us < t_prev_us_ - keep_us)
       past_scans_.pop_front();
   }
-  aid_tilt(s.t0_us);
   // Keep the accelerometer's velocity changes from just before this scan on (and over the
   // span a tilt transition looks back).
   const std::int64_t keep_from_us = t_prev_us_ - keep_us;

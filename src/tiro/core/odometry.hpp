@@ -359,6 +359,8 @@ struct ScanDiagnostics {
   /// Along-track acceleration the attitude takes out of the accelerometer after this scan
   /// (imu.compensate_acceleration; from registered positions only), m/s^2.
   double along_track_accel_m_s2 = 0;
+  /// Tilt the tilt aid turned out of the attitude after this scan (imu.tilt_aid_window_s), deg.
+  double tilt_aid_deg = 0;
   int matched_submap = -1, inserted_submap = -1, submaps = 0;
   double ms_features = 0, ms_deskew = 0, ms_lookup = 0, ms_filter = 0, ms_icp = 0, ms_update = 0,
          ms_total = 0;
@@ -442,7 +444,7 @@ class Odometry : public OdometryMethod {
                               Eigen::Vector3d& v_world) const;
   bool horizontal_accel_leak(std::int64_t end_us, std::int64_t not_before_us, double window_s,
                              Eigen::Vector2d& leak_m_s2) const;
-  void aid_tilt(std::int64_t t_us);
+  double aid_tilt(std::int64_t t_us);
   bool pair_velocity_before(std::int64_t end_us, std::int64_t not_before_us, bool of_imu,
                             Eigen::Vector3d& v_world) const;
   Eigen::Matrix3d R_world_base(std::int64_t t_us) const;
@@ -496,7 +498,6 @@ class Odometry : public OdometryMethod {
   std::int64_t recovery_start_us_ = 0;  ///< the tilt reset after the last gap
   std::int64_t recovery_end_us_ = 0;    ///< its end (imu.recovery_average_s)
   std::int64_t tilt_aid_us_ = 0;        ///< the last tilt correction (imu.tilt_aid_window_s)
-  int tilt_aids_ = 0;                   ///< how many were made
   bool tilt_reset_ = false;       ///< the reset happened; the first scan after the gap takes it up
   double reset_heading_rad_ = 0;  ///< how far the reset turned the base's heading
   // Moving start: the gyro bias comes from the first later rest period.
