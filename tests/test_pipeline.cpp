@@ -316,11 +316,11 @@ CrestRun run_quarry(unsigned seed, double duration_s,
   }
   run.tilt_error_rms_deg = std::sqrt(sum_sq / double(poses.size()));
   double step_error_sum_m = 0;
+  const auto step = [](const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
+    return Eigen::Vector3d(from.linear().transpose() * (to.translation() - from.translation()));
+  };
   for (std::size_t k = 1; k < poses.size(); ++k) {
     if (!in_transition[k]) continue;
-    const auto step = [](const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
-      return Eigen::Vector3d(from.linear().transpose() * (to.translation() - from.translation()));
-    };
     const Eigen::Vector3d e = step(poses[k - 1].T_world_body, poses[k].T_world_body) -
                               step(truth(poses[k - 1]), truth(poses[k]));
     step_error_sum_m += e.head<2>().norm();

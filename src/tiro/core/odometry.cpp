@@ -20,6 +20,38 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// The past scans from end_us back to begin_us that are outside any transition, newest first,
+// each visited with the integral of f from end_us to its time (trapezoid, steps of at most 50 ms;
+// time runs backwards, so the integral is minus the forward one). Returns how many were visited
+// and the span from the newest to the oldest, s. The fits of positions against the attitude
+// (fitted_velocity_before) and against the accelerometer (horizontal_accel_leak) share it.
+template <class Scans, class Integrand, class Visit>
+std::pair<int, double> visit_back_with_integral(const Scans& scans, std::int64_t end_us,
+                                                std::int64_t begin_us, const Integrand& f,
+                                                const Visit& visit) {
+  constexpr std::int64_t kStep_us = 50'000;
+  std::int64_t t_us = end_us;
+  auto f_t = f(end_us);
+  decltype(f_t) integral = decltype(f_t)::Zero();
+  int used = 0;
+  std::int64_t first_us = 0, last_us = 0;
+  for (auto it = scans.rbegin(); it != scans.rend(); ++it) {
+    if (it->t_us > end_us) continue;
+    if (it->t_us < begin_us) break;
+    while (t_us > it->t_us) {
+      const std::int64_t next_us = std::max(it->t_us, t_us - kStep_us);
+      const auto f_next = f(next_us);
+      integral -= 0.5 * (f_t + f_next) * (double(t_us - next_us) * 1e-6);
+      t_us = next_us, f_t = f_next;
+    }
+    if (it->in_transition) continue;
+    visit(*it, integral);
+    if (used++ == 0) last_us = it->t_us;
+    first_us = it->t_us;
+  }
+  return {used, double(last_us - first_us) * 1e-6};
+}
+
 }  // namespace
 
 const char* to_string(ScanStatus s) {
@@ -446,35 +478,21 @@ bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_befo
   const double lookback_s = cfg_.imu.transition_lookback_s;
   const auto begin_us =
       std::max(end_us - static_cast<std::int64_t>(lookback_s * 1e6), not_before_us);
-  // The attitude integral runs backwards from end_us in steps of at most 50 ms (trapezoid), so
-  // the past scans are visited newest first.
-  constexpr std::int64_t kStep_us = 50'000;
-  std::int64_t t_us = end_us;
-  Eigen::Matrix3d R_t = R_world_base(end_us), A = Eigen::Matrix3d::Zero();
-  // Unknowns: the horizontal position at end_us and w's two components.
+  // Unknowns: the horizontal position at end_us and w's two components; A is the attitude's
+  // integral from end_us to each scan.
   Eigen::Matrix4d H = Eigen::Matrix4d::Zero();
   Eigen::Vector4d g = Eigen::Vector4d::Zero();
-  int used = 0;
-  std::int64_t first_us = 0, last_us = 0;
-  for (auto it = past_scans_.rbegin(); it != past_scans_.rend(); ++it) {
-    if (it->t_us > end_us) continue;
-    if (it->t_us < begin_us) break;
-    while (t_us > it->t_us) {
-      const std::int64_t next_us = std::max(it->t_us, t_us - kStep_us);
-      const Eigen::Matrix3d R_next = R_world_base(next_us);
-      A -= 0.5 * (R_t + R_next) * (double(t_us - next_us) * 1e-6);
-      t_us = next_us, R_t = R_next;
-    }
-    if (it->in_transition) continue;
-    for (int row = 0; row < 2; ++row) {
-      const Eigen::Vector4d j(row == 0, row == 1, A(row, 0), A(row, 1));
-      H += j * j.transpose();
-      g += j * it->p_imu_world(row);
-    }
-    if (used++ == 0) last_us = it->t_us;
-    first_us = it->t_us;
-  }
-  if (used < 3 || double(last_us - first_us) * 1e-6 < 0.5 * lookback_s) return false;
+  const auto [used, span_s] = visit_back_with_integral(
+      past_scans_, end_us, begin_us,
+      [this](std::int64_t t_us) -> Eigen::Matrix3d { return R_world_base(t_us); },
+      [&](const PastScan& scan, const Eigen::Matrix3d& A) {
+        for (int row = 0; row < 2; ++row) {
+          const Eigen::Vector4d j(row == 0, row == 1, A(row, 0), A(row, 1));
+          H += j * j.transpose();
+          g += j * scan.p_imu_world(row);
+        }
+      });
+  if (used < 3 || span_s < 0.5 * lookback_s) return false;
   const Eigen::Vector4d x = H.ldlt().solve(g);
   if (!x.allFinite()) return false;
   v_world = R_world_base(end_us) * Eigen::Vector3d(x(2), x(3), 0.0);
@@ -489,32 +507,19 @@ bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_befo
 bool Odometry::horizontal_accel_leak(std::int64_t end_us, std::int64_t not_before_us,
                                      double window_s, Eigen::Vector2d& leak_m_s2) const {
   const auto begin_us = std::max(end_us - static_cast<std::int64_t>(window_s * 1e6), not_before_us);
-  constexpr std::int64_t kStep_us = 50'000;
-  std::int64_t t_us = end_us;
   const Eigen::Vector3d dv_end = imu_dv_at(end_us);
-  Eigen::Vector3d dv_t = Eigen::Vector3d::Zero(), D = Eigen::Vector3d::Zero();
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   Eigen::Matrix<double, 3, 2> g = Eigen::Matrix<double, 3, 2>::Zero();
-  int used = 0;
-  std::int64_t first_us = 0, last_us = 0;
-  for (auto it = past_scans_.rbegin(); it != past_scans_.rend(); ++it) {
-    if (it->t_us > end_us) continue;
-    if (it->t_us < begin_us) break;
-    while (t_us > it->t_us) {
-      const std::int64_t next_us = std::max(it->t_us, t_us - kStep_us);
-      const Eigen::Vector3d dv_next = imu_dv_at(next_us) - dv_end;
-      D -= 0.5 * (dv_t + dv_next) * (double(t_us - next_us) * 1e-6);
-      t_us = next_us, dv_t = dv_next;
-    }
-    if (it->in_transition) continue;
-    const double tau_s = double(it->t_us - end_us) * 1e-6;
-    const Eigen::Vector3d j(1.0, tau_s, 0.5 * tau_s * tau_s);
-    H += j * j.transpose();
-    for (int axis = 0; axis < 2; ++axis) g.col(axis) += j * (it->p_imu_world(axis) - D(axis));
-    if (used++ == 0) last_us = it->t_us;
-    first_us = it->t_us;
-  }
-  if (used < 5 || double(last_us - first_us) * 1e-6 < 0.8 * window_s) return false;
+  const auto [used, span_s] = visit_back_with_integral(
+      past_scans_, end_us, begin_us,
+      [&](std::int64_t t_us) -> Eigen::Vector3d { return imu_dv_at(t_us) - dv_end; },
+      [&](const PastScan& scan, const Eigen::Vector3d& D) {
+        const double tau_s = double(scan.t_us - end_us) * 1e-6;
+        const Eigen::Vector3d j(1.0, tau_s, 0.5 * tau_s * tau_s);
+        H += j * j.transpose();
+        for (int axis = 0; axis < 2; ++axis) g.col(axis) += j * (scan.p_imu_world(axis) - D(axis));
+      });
+  if (used < 5 || span_s < 0.8 * window_s) return false;
   const Eigen::Matrix<double, 3, 2> x = H.ldlt().solve(g);
   if (!x.allFinite()) return false;
   leak_m_s2 = x.row(2).transpose();
