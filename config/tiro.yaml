@@ -8,13 +8,13 @@ imu:
   madgwick_beta: 0.002             # rad/s; not given by the paper (see ImuConfig)
   recovery_tilt_deg: 3             # deg, after an IMU gap: reset the tilt if the accelerometer disagrees by more
   recovery_average_s: 4            # s, then the tilt follows the running mean of the accelerometer for this long (0 = no recovery)
-  tilt_aid_window_s: 0             # s, > 0: tilt error from the registered positions against the accelerometer over this window (experimental; 10 measured)
+  tilt_aid_window_s: 10            # s, 0 = off: tilt error from the registered positions against the accelerometer over this window (keeps the velocity filter from running away)
   tilt_aid_min_m_s2: 0.1           # m/s^2, dead zone of that leak (0.6 deg)
   unknown_bias_gain: 0.001         # 1/s^2, learns the tilt part of the gyro bias from the accelerometer while it is unknown (moving start)
   compensate_acceleration: true    # vehicle acceleration (from gyro + registered velocity) out of the gravity reference
   accel_lowpass_s: 0.1             # s, accelerometer low-pass against chassis vibration
   accel_window_s: 1                # s, window of registered positions for the along-track acceleration
-  velocity_gain: 1                 # 1 = the paper's prior; < 1 = accelerometer-carried velocity filter (experimental, see ImuConfig)
+  velocity_gain: 0.3               # 1 = the paper's prior; < 1 = accelerometer-carried velocity filter, pulled by each registration by this gain
   velocity_huber_m_s: 0.3          # m/s, cap on a registration's pull in the velocity filter
   transition_tilt_deg: 0           # deg, > 0: tilt turning more than this per window = a ramp's foot or crest: translation from the prior + accelerometer (experimental)
   transition_window_s: 1           # s, window of that tilt change

@@ -375,8 +375,14 @@ TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   // the vehicle) say it hardly moved. With submaps.fallback_prior_translation those scans take the
   // prior's translation instead. Measured, with the transition guard off: the displacement
   // error at 80 s falls from 1.56 m to 0.71 m (1.71 m to 0.25 m with session 11's Madgwick gain
-  // of 0.01, 2.06 m to 0.61 m while the tilt filter was on by default).
-  const auto no_guard = [](OdometryConfig& c) { c.imu.transition_tilt_deg = 0; };
+  // of 0.01, 2.06 m to 0.61 m while the tilt filter was on by default). Both runs take the
+  // paper's velocity prior, so that the option is measured alone: 1.44 m -> 0.29 m since the
+  // tilt aid is on by default. With the default velocity filter (imu.velocity_gain 0.3) the
+  // crest costs 0.74 m without the option and 0.47 m with it.
+  const auto no_guard = [](OdometryConfig& c) {
+    c.imu.transition_tilt_deg = 0;
+    c.imu.velocity_gain = 1;
+  };
   const auto off = run_over_the_crest(no_guard);
   const auto on = run_over_the_crest([&](OdometryConfig& c) {
     no_guard(c);
@@ -411,9 +417,16 @@ TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
   // translation comes from the prior and the accelerometer carries the velocity measured before
   // the tilt began to change. Unlike the fallback option it starts with the tilt change, before
   // the registrations that lead into the crest have already slowed the prior down. Measured:
-  // 1.56 m -> 0.37 m (1.71 m -> 0.67 m with session 11's Madgwick gain of 0.01).
-  const auto off = run_over_the_crest([](OdometryConfig& c) { c.imu.transition_tilt_deg = 0; });
+  // 1.56 m -> 0.37 m (1.71 m -> 0.67 m with session 11's Madgwick gain of 0.01; 1.44 m -> 0.47 m
+  // since the tilt aid is on by default). Both runs take the paper's prior outside transitions,
+  // so that the guard is measured alone: the default's velocity filter (imu.velocity_gain 0.3)
+  // already keeps much of the speed over this crest (0.74 m without the guard, 0.60 m with it).
+  const auto off = run_over_the_crest([](OdometryConfig& c) {
+    c.imu.transition_tilt_deg = 0;
+    c.imu.velocity_gain = 1;
+  });
   const auto on = run_over_the_crest([](OdometryConfig& c) {
+    c.imu.velocity_gain = 1;
     c.imu.transition_tilt_deg = 3;
     c.imu.transition_window_s = 1.0;
   });
@@ -607,7 +620,8 @@ TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
   // than imu.recovery_tilt_deg then; with the gap 35 ms later it does), and madgwick_beta alone
   // takes half a minute to remove. The tilt aid sees the error as gravity leaking into the
   // accelerometer against the registered positions, and turns it out once a window of them after
-  // the gap is in (at 70 s). Measured: 0.40 deg rms over 72-90 s with it, 1.16 deg without.
+  // the gap is in (at 70 s). Measured: 0.23 deg rms over 72-90 s with it, 1.17 deg without (0.40
+  // and 1.16 deg with the paper's velocity prior, imu.velocity_gain 1).
   auto sim_cfg = sim::make_simulator_config("quarry", "winter", 3);
   sim_cfg.max_duration_s = 90;
   const sim::Simulator sim(sim_cfg);

@@ -72,13 +72,15 @@ struct ImuConfig {
   /// error (under recovery_tilt_deg it is not reset, and a reset's mean holds the acceleration
   /// the compensation missed), which madgwick_beta takes half a minute to remove. 12 s after a
   /// gap in tiro's winter quarry b was (-0.25, +0.45) m/s^2 where the truth's leak was (-0.26,
-  /// +0.41), and the aid took the pitch error from -2.5 to +0.2 deg within 4 s. Off by default: on
-  /// 36 gapped runs it halved the larger tilt errors after the gaps (median 0.59 -> 0.53 deg on
-  /// tiro's quarry) but left KITTI 2-D (0.90 -> 0.89 %) and the 3-D APE (1.87 -> 1.88 m) as they
-  /// were, and two of the independent ditch's runs lost 0.06-0.12 m of 3-D APE with a better
-  /// tilt (docs/benchmark.md, session 23). 10 is the value measured: it averages the
-  /// registration jitter down to a few cm/s^2. 0 (default) or 3..60.
-  double tilt_aid_window_s = 0.0;
+  /// +0.41), and the aid took the pitch error from -2.5 to +0.2 deg within 4 s. Alone it moved
+  /// no score (36 gapped runs: median tilt error 0.59 -> 0.53 deg on tiro's quarry, KITTI 2-D
+  /// 0.90 -> 0.89 %, session 23). It is on by default because it is what makes the velocity
+  /// filter (velocity_gain) safe: a lasting tilt error is the acceleration bias that ran that
+  /// filter away after IMU gaps, and the aid removes it (gapped runs' worst KITTI 2-D ratio to
+  /// their gapless run: 6.72 with the filter alone, 2.82 with both, 3.66 with neither; session
+  /// 24). 10 is the one value measured: it averages the registration jitter down to a few
+  /// cm/s^2 (3 s was too noisy: 0.13 m/s^2 median error on a clean run). 0 (off) or 3..60.
+  double tilt_aid_window_s = 10.0;
   /// The part of the leak the tilt aid leaves alone, m/s^2 (a dead zone: b is shortened by
   /// this much). On tiro's clean winter quarry s3 the fitted leak is off the truth's by 0.03
   /// m/s^2 (median) to 0.05 (90th percentile), every scan; the default is twice that, so that
@@ -129,14 +131,18 @@ struct ImuConfig {
   /// motion than there was. With the paper's prior every scan starts from the previous one's
   /// error (independent quarry winter seed 1, foot of the 26 deg climb: 0.2 m/s registered for
   /// 2 s against 1.5 m/s true), while the accelerometer shows no such deceleration.
-  /// Default 1 (off). 0.3 (chosen before measuring, not swept) gave KITTI 2-D better on 10 of
-  /// 14 sessions of both simulators, equal on 2, worse on 2 (docs/benchmark.md), but it is not
-  /// safe yet: a tilt error of more than ~2 deg that lasts (after a 2 s IMU gap across the foot
-  /// of a ramp the pitch stays 10-20 deg off for many seconds) is an acceleration bias that the
-  /// capped pull cannot follow, and the velocity runs away (Reliability.TwoSecondImuGap... at
-  /// 0.3: 570-1050 %). It needs an accelerometer-bias state before it can be the default.
-  /// Madgwick attitude only (gyro-prior and radar-only keep the paper's prior). 0.05..1.
-  double velocity_gain = 1.0;
+  /// Default 0.3, chosen before measuring and not swept (session 7). It was off until session
+  /// 24 because a tilt error of more than ~2 deg that lasts (after a 2 s IMU gap across the foot
+  /// of a ramp) is an acceleration bias the capped pull cannot follow, and the velocity ran away
+  /// (Reliability.TwoSecondImuGap...: 570-1050 %). The tilt aid (tilt_aid_window_s) now
+  /// removes that bias from the attitude. With both, against the paper's prior (docs/benchmark.md,
+  /// session 24): the paper protocol's Red 0.52 -> 0.49 % (7 of 11 runs better) and Orange 1.49 ->
+  /// 1.46 % (8 of 9 better); over 31 sessions of both simulators KITTI 2-D medians better on the
+  /// independent ditch and quarries (0.69 -> 0.61, 0.75 -> 0.69, 0.83 -> 0.70 %), equal on the
+  /// loops and on tiro's quarry (0.96 %, 6 runs better, 5 worse); over 36 IMU gaps 0.90 -> 0.80 %.
+  /// 1 = the paper's prior. Madgwick attitude only (gyro-prior and radar-only keep the paper's
+  /// prior). 0.05..1.
+  double velocity_gain = 0.3;
   /// Innovation (registered minus IMU-carried velocity) beyond which a registration's pull is
   /// capped, m/s. Default 0.3: the registered velocity of one sweep jitters by about 0.2 m/s
   /// (a few centimetres over 0.25 s), while a real speed change the accelerometer missed grows
