@@ -663,6 +663,49 @@ TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
   EXPECT_EQ(unaided.largest_aid_deg, 0.0);
 }
 
+TEST(VelocityFilter, TheTiltAidKeepsItFromRunningAwayAfterAnImuGap) {
+  // imu.velocity_gain 0.3 (default): the accelerometer carries the velocity, each registration
+  // pulls it by the gain, capped. The same 2 s gap as above leaves -3.5 deg of pitch error,
+  // which leaks 0.6 m/s^2 of gravity into the accelerometer, more than the capped pull follows:
+  // without the tilt aid the velocity runs off (over the gap sweep this run had the worst ratio
+  // to its gapless run, 6.72; 2.13 with the aid). Measured here, the horizontal displacement
+  // error from 55 s to 120 s in the vehicle's frame at 55 s: 2.04 m with the aid, 10.77 m without.
+  auto sim_cfg = sim::make_simulator_config("quarry", "winter", 3);
+  sim_cfg.max_duration_s = 120;
+  const sim::Simulator sim(sim_cfg);
+  const std::int64_t t_start_us = sim.imu().front().t_us;
+  const auto keep_imu = [&](std::int64_t t_us) {
+    return t_us < t_start_us + 57'565'000 || t_us > t_start_us + 59'565'000;
+  };
+  const auto displacement_error_m = [&](double window_s) {
+    OdometryConfig cfg;
+    cfg.imu.tilt_aid_window_s = window_s;
+    std::vector<StampedPose> poses;
+    stream_sim(
+        sim, cfg,
+        [&](const ScanResult& r) {
+          if (r.pose.t_s * 1e6 >= double(t_start_us) + 55e6) poses.push_back(r.pose);
+        },
+        keep_imu);
+    if (poses.size() < 2) return 1e9;
+    const auto truth = [&](const StampedPose& p) {
+      return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
+    };
+    const auto& a = poses.front();
+    const auto& b = poses.back();
+    const Eigen::Vector3d d_est = a.T_world_body.linear().transpose() *
+                                  (b.T_world_body.translation() - a.T_world_body.translation());
+    const Eigen::Vector3d d_gt =
+        truth(a).linear().transpose() * (truth(b).translation() - truth(a).translation());
+    return (d_est - d_gt).head<2>().norm();
+  };
+  const double aided_m = displacement_error_m(10), unaided_m = displacement_error_m(0);
+  std::printf("displacement error 55-120 s over a 2 s IMU gap: %.2f m aided, %.2f m not\n", aided_m,
+              unaided_m);
+  EXPECT_LT(aided_m, 3.0);
+  EXPECT_LT(aided_m, 0.5 * unaided_m);
+}
+
 TEST(Attitude, FollowsTheTruthOverARampWithTheDefaultGain) {
   // imu.madgwick_beta: the accelerometer's pull on roll and pitch. Over the ramp and its crest the
   // vehicle's own acceleration is only partly removed from the gravity reference (the along-track

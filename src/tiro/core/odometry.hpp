@@ -139,7 +139,7 @@ struct ImuConfig {
   /// session 24): the paper protocol's Red 0.52 -> 0.49 % (7 of 11 runs better) and Orange 1.49 ->
   /// 1.46 % (8 of 9 better); over 31 sessions of both simulators KITTI 2-D medians better on the
   /// independent ditch and quarries (0.69 -> 0.61, 0.75 -> 0.69, 0.83 -> 0.70 %), equal on the
-  /// loops and on tiro's quarry (0.96 %, 6 runs better, 5 worse); over 36 IMU gaps 0.90 -> 0.80 %.
+  /// loops and on tiro's quarry (0.96 %, 7 runs better, 4 worse); over 36 IMU gaps 0.90 -> 0.80 %.
   /// 1 = the paper's prior. Madgwick attitude only (gyro-prior and radar-only keep the paper's
   /// prior). 0.05..1.
   double velocity_gain = 0.3;
