@@ -254,6 +254,16 @@ void stream_sim(const sim::Simulator& sim, OdometryConfig cfg,
   }
 }
 
+// The truth at a pose's stamp.
+Eigen::Isometry3d truth_at(const sim::Simulator& sim, const StampedPose& p) {
+  return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
+}
+
+// The displacement from `from` to `to`, in `from`'s frame.
+Eigen::Vector3d displacement_in(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
+  return from.linear().transpose() * (to.translation() - from.translation());
+}
+
 // Runs tiro (defaults plus `tweak`) over the first 80 s of tiro's quarry, winter, seed 2: the
 // vehicle crests the 27 deg ramp at about 65 s, the pitch falling to 0 within a second. Returns
 // the horizontal error of the displacement from the first pose to the last (each in its own first
@@ -295,16 +305,12 @@ CrestRun run_quarry(unsigned seed, double duration_s,
       in_transition.push_back(r.diag.tilt_transition);
     }
   });
-  const auto truth = [&](const StampedPose& p) {
-    return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
-  };
+  const auto truth = [&](const StampedPose& p) { return truth_at(sim, p); };
   const auto& a = poses.front();
   const auto& b = poses.back();
-  const Eigen::Vector3d d_est = a.T_world_body.linear().transpose() *
-                                (b.T_world_body.translation() - a.T_world_body.translation());
-  const Eigen::Vector3d d_gt =
-      truth(a).linear().transpose() * (truth(b).translation() - truth(a).translation());
-  run.displacement_error_m = (d_est - d_gt).head<2>().norm();
+  const Eigen::Vector3d d_gt = displacement_in(truth(a), truth(b));
+  run.displacement_error_m =
+      (displacement_in(a.T_world_body, b.T_world_body) - d_gt).head<2>().norm();
   double sum_sq = 0;
   for (const auto& p : poses) {
     // Roll and pitch do not depend on the yaw of either world frame.
@@ -316,13 +322,10 @@ CrestRun run_quarry(unsigned seed, double duration_s,
   }
   run.tilt_error_rms_deg = std::sqrt(sum_sq / double(poses.size()));
   double step_error_sum_m = 0;
-  const auto step = [](const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
-    return Eigen::Vector3d(from.linear().transpose() * (to.translation() - from.translation()));
-  };
   for (std::size_t k = 1; k < poses.size(); ++k) {
     if (!in_transition[k]) continue;
-    const Eigen::Vector3d e = step(poses[k - 1].T_world_body, poses[k].T_world_body) -
-                              step(truth(poses[k - 1]), truth(poses[k]));
+    const Eigen::Vector3d e = displacement_in(poses[k - 1].T_world_body, poses[k].T_world_body) -
+                              displacement_in(truth(poses[k - 1]), truth(poses[k]));
     step_error_sum_m += e.head<2>().norm();
   }
   if (run.transitions > 0) run.transition_step_error_m = step_error_sum_m / run.transitions;
@@ -613,6 +616,15 @@ TEST(Attitude, RecoveryAfterAnImuGapAveragesOutTheVehicleAcceleration) {
   EXPECT_LT(rms_deg, 1.0);
 }
 
+// The gap sweep's 2 s IMU gap on tiro's winter quarry seed 3, from 57.565 s: true for the IMU
+// samples outside it (stream_sim's keep_imu).
+std::function<bool(std::int64_t)> outside_the_seed3_gap(const sim::Simulator& sim) {
+  const std::int64_t t_start_us = sim.imu().front().t_us;
+  return [t_start_us](std::int64_t t_us) {
+    return t_us < t_start_us + 57'565'000 || t_us > t_start_us + 59'565'000;
+  };
+}
+
 TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
   // tiro's winter quarry, seed 3: a 2 s gap from 57.565 s, over a dip in the quarry floor (one of
   // the gap sweep's, scripts/diagnostics/imu_gap_sweep.py). The bridge leaves -3.5 deg of pitch
@@ -625,10 +637,8 @@ TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
   auto sim_cfg = sim::make_simulator_config("quarry", "winter", 3);
   sim_cfg.max_duration_s = 90;
   const sim::Simulator sim(sim_cfg);
+  const auto keep_imu = outside_the_seed3_gap(sim);
   const std::int64_t t_start_us = sim.imu().front().t_us;
-  const auto in_gap = [&](std::int64_t t_us) {
-    return t_us >= t_start_us + 57'565'000 && t_us <= t_start_us + 59'565'000;
-  };
   struct Aided {
     double tilt_rms_deg, largest_aid_deg;  ///< over 72-90 s; the largest correction, any time
   };
@@ -649,7 +659,7 @@ TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
           sum_sq += std::pow(rad2deg(d.norm()), 2);
           ++n;
         },
-        [&](std::int64_t t_us) { return !in_gap(t_us); });
+        keep_imu);
     return Aided{n > 0 ? std::sqrt(sum_sq / n) : 1e9, largest_aid_deg};
   };
   const Aided aided = run(10), unaided = run(0);
@@ -674,9 +684,7 @@ TEST(VelocityFilter, TheTiltAidKeepsItFromRunningAwayAfterAnImuGap) {
   sim_cfg.max_duration_s = 120;
   const sim::Simulator sim(sim_cfg);
   const std::int64_t t_start_us = sim.imu().front().t_us;
-  const auto keep_imu = [&](std::int64_t t_us) {
-    return t_us < t_start_us + 57'565'000 || t_us > t_start_us + 59'565'000;
-  };
+  const auto keep_imu = outside_the_seed3_gap(sim);
   const auto displacement_error_m = [&](double window_s) {
     OdometryConfig cfg;
     cfg.imu.tilt_aid_window_s = window_s;
@@ -688,16 +696,12 @@ TEST(VelocityFilter, TheTiltAidKeepsItFromRunningAwayAfterAnImuGap) {
         },
         keep_imu);
     if (poses.size() < 2) return 1e9;
-    const auto truth = [&](const StampedPose& p) {
-      return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
-    };
     const auto& a = poses.front();
     const auto& b = poses.back();
-    const Eigen::Vector3d d_est = a.T_world_body.linear().transpose() *
-                                  (b.T_world_body.translation() - a.T_world_body.translation());
-    const Eigen::Vector3d d_gt =
-        truth(a).linear().transpose() * (truth(b).translation() - truth(a).translation());
-    return (d_est - d_gt).head<2>().norm();
+    return (displacement_in(a.T_world_body, b.T_world_body) -
+            displacement_in(truth_at(sim, a), truth_at(sim, b)))
+        .head<2>()
+        .norm();
   };
   const double aided_m = displacement_error_m(10), unaided_m = displacement_error_m(0);
   std::printf("displacement error 55-120 s over a 2 s IMU gap: %.2f m aided, %.2f m not\n", aided_m,
