@@ -71,7 +71,7 @@ registration:
   prior_term: true                 # false = prior as initial guess only (the paper)
   point_sigma_m: 0.5               # m, noise of one correspondence
   prior_sigma_m: 0.1               # m per scan, constant-velocity prior
-  prior_sigma_yaw_deg: 0.005       # deg per scan, IMU yaw-change prior
+  prior_sigma_yaw_deg: 0.02        # deg per scan, IMU yaw-change prior
   reuse_correspondences: true      # keep proven-unchanged neighbours between iterations (same result, faster)
   max_iterations: 40
   converged_translation_m: 0.0001

@@ -234,6 +234,52 @@ namespace {
 // Heading (rad) of a rotation about the world z axis, for the yaw comparisons below.
 double heading_rad(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
+// Streams the simulator's scans into `odom` with the IMU samples `imu` (sim.imu() with an error
+// added) up to the end of each sweep; returns the poses after the IMU is ready.
+std::vector<StampedPose> run_with_imu(const sim::Simulator& sim, const std::vector<ImuSample>& imu,
+                                      Odometry& odom) {
+  std::size_t next = 0;
+  std::vector<StampedPose> poses;
+  for (std::size_t i = 0; i < sim.num_scans(); ++i) {
+    const PolarScan scan = sim.scan(i);
+    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
+      odom.add_imu(imu[next++]);
+    if (next < imu.size()) odom.add_imu(imu[next++]);
+    const auto r = odom.add_scan(scan);
+    if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
+  }
+  return poses;
+}
+
+// The first 130 s of tiro red summer seed 4 (flat streets, 186 deg of turns), tiro's config with
+// its extrinsics, and the IMU's up axis: for the gyro-error tests.
+struct RedStreets {
+  static sim::SimulatorConfig config() {
+    auto c = sim::make_simulator_config("red", "summer", 4);
+    c.max_duration_s = 130;
+    return c;
+  }
+  sim::Simulator sim{config()};
+  OdometryConfig base = [this] {
+    OdometryConfig c;
+    io::set_extrinsics(c, sim.calibration());
+    return c;
+  }();
+  Eigen::Vector3d up_imu = base.T_base_imu.linear().transpose() * Eigen::Vector3d::UnitZ();
+};
+
+// Heading error (deg) of pose p against the truth, both relative to the first of `poses`.
+double heading_error_deg(const sim::Simulator& sim, const std::vector<StampedPose>& poses,
+                         const StampedPose& p) {
+  const auto truth = [&](const StampedPose& q) -> Eigen::Matrix3d {
+    return sim.truth_at_us(std::int64_t(std::llround(q.t_s * 1e6))).linear();
+  };
+  const double est =
+      heading_rad(poses.front().T_world_body.linear().transpose() * p.T_world_body.linear());
+  const double gt = heading_rad(truth(poses.front()).transpose() * truth(p));
+  return std::remainder(est - gt, 2 * std::numbers::pi) * 180 / std::numbers::pi;
+}
+
 }  // namespace
 
 // Streams every scan of `sim` (with the IMU up to the end of each sweep) into tiro configured by
@@ -381,10 +427,14 @@ TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   // of 0.01, 2.06 m to 0.61 m while the tilt filter was on by default). Both runs take the
   // paper's velocity prior, so that the option is measured alone: 1.44 m -> 0.29 m since the
   // tilt aid is on by default. With the default velocity filter (imu.velocity_gain 0.3) the
-  // crest costs 0.74 m without the option and 0.47 m with it.
+  // crest costs 0.74 m without the option and 0.47 m with it. And with the yaw prior at the
+  // gyro's white noise (0.005 deg per sweep, the default before session 25): with the default
+  // 0.02 the option no longer helps here (0.70 m without it, 0.89 m with it): the fallback
+  // scans' headings, from points that move with the vehicle, now count.
   const auto no_guard = [](OdometryConfig& c) {
     c.imu.transition_tilt_deg = 0;
     c.imu.velocity_gain = 1;
+    c.icp.prior_sigma_yaw_deg = 0.005;
   };
   const auto off = run_over_the_crest(no_guard);
   const auto on = run_over_the_crest([&](OdometryConfig& c) {
@@ -744,12 +794,10 @@ TEST(OnlineYawBias, LearnsAGyroBiasTheStaticWindowMissed) {
   // static window on: the window cannot see it, so only the online estimate can. It is three
   // times the filter's initial uncertainty (a VN-100's white noise averaged over the 10 s
   // window, 2e-5 rad/s), so it dominates the simulated gyro's own residual bias.
-  auto sim_cfg = sim::make_simulator_config("red", "summer", 4);
-  sim_cfg.max_duration_s = 130;
-  const sim::Simulator sim(sim_cfg);
-  OdometryConfig base;
-  io::set_extrinsics(base, sim.calibration());
-  const Eigen::Vector3d up_imu = base.T_base_imu.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const RedStreets red;
+  const sim::Simulator& sim = red.sim;
+  const OdometryConfig& base = red.base;
+  const Eigen::Vector3d& up_imu = red.up_imu;
   constexpr double kExtraBias_rad_s = 6e-5;
   auto imu = sim.imu();
   const std::int64_t window_end_us =
@@ -765,30 +813,12 @@ TEST(OnlineYawBias, LearnsAGyroBiasTheStaticWindowMissed) {
     OdometryConfig cfg = base;
     cfg.imu.online_yaw_bias = online;
     Odometry odom(cfg);
-    std::size_t next = 0;
-    std::vector<StampedPose> poses;
-    for (std::size_t i = 0; i < sim.num_scans(); ++i) {
-      const PolarScan scan = sim.scan(i);
-      while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
-        odom.add_imu(imu[next++]);
-      if (next < imu.size()) odom.add_imu(imu[next++]);
-      const auto r = odom.add_scan(scan);
-      if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
-    }
+    const std::vector<StampedPose> poses = run_with_imu(sim, imu, odom);
     EXPECT_GT(poses.size(), 400u);
-    // Heading error relative to the first pose, at pose k.
-    const auto error_deg = [&](const StampedPose& p) {
-      const auto truth = [&](const StampedPose& q) -> Eigen::Matrix3d {
-        return sim.truth_at_us(std::int64_t(std::llround(q.t_s * 1e6))).linear();
-      };
-      const double est =
-          heading_rad(poses.front().T_world_body.linear().transpose() * p.T_world_body.linear());
-      const double gt = heading_rad(truth(poses.front()).transpose() * truth(p));
-      return std::remainder(est - gt, 2 * std::numbers::pi) * 180 / std::numbers::pi;
-    };
     std::size_t k = poses.size() - 1;
     while (k > 0 && poses.back().t_s - poses[k].t_s < 50) --k;
-    return Outcome{std::abs(error_deg(poses.back()) - error_deg(poses[k])),
+    return Outcome{std::abs(heading_error_deg(sim, poses, poses.back()) -
+                            heading_error_deg(sim, poses, poses[k])),
                    up_imu.dot(odom.gyro_bias())};
   };
   const Outcome on = run(true), off = run(false);
@@ -796,12 +826,69 @@ TEST(OnlineYawBias, LearnsAGyroBiasTheStaticWindowMissed) {
       "heading drift over the last 50 s: %.3f deg with the online bias, %.3f without; "
       "bias seen %.2e rad/s\n",
       on.late_drift_deg, off.late_drift_deg, on.online_bias_rad_s - off.online_bias_rad_s);
-  // Without it the heading runs off at nearly the extra bias (0.17 deg per 50 s, less the
-  // registration's slow pull). With it the filter has taken up more than half of the bias by
-  // then (measured: 3.7e-5 of 6e-5 rad/s, drift 0.10 against 0.20 deg; its turn-rate term takes
-  // part of what the turns show).
+  // Without it the heading runs off at a part of the extra bias (0.17 deg per 50 s, less the
+  // registration's pull). With it the filter has taken up more than half of the bias by then
+  // (measured with the yaw prior's default of 0.02 deg per sweep: 4.3e-5 of 6e-5 rad/s, drift
+  // 0.04 against 0.12 deg; with 0.005 it was 3.7e-5, 0.10 against 0.20 deg; its turn-rate term
+  // takes part of what the turns show).
   EXPECT_GT(off.late_drift_deg, 0.1);
   EXPECT_LT(on.late_drift_deg, 0.65 * off.late_drift_deg);
   EXPECT_NEAR(on.online_bias_rad_s - off.online_bias_rad_s, kExtraBias_rad_s,
               0.5 * kExtraBias_rad_s);
+}
+
+TEST(YawPrior, LetsTheMapHoldTheHeadingAgainstAGyroScaleError) {
+  // A MEMS gyro reads turns a few tenths of a percent too large or too small (the independent
+  // world draws 0.1-0.3 % per axis). That error has the sign of the turn on every scan, so a yaw
+  // prior sized for the gyro's white noise alone (0.005 deg per sweep) lets all of it through:
+  // on the independent quarry the heading gained the generator's 0.22 % of the turns. With the
+  // default (0.02 deg) the registrations against the map take part of it out (there: 0.10 %).
+  // Flat red streets, the up-axis rate read 0.3 % large from the start, against the same run
+  // without the error.
+  const RedStreets red;
+  const sim::Simulator& sim = red.sim;
+  const OdometryConfig& base = red.base;
+  const Eigen::Vector3d& up_imu = red.up_imu;
+  constexpr double kScaleError = 0.003;
+  const std::vector<ImuSample> exact = sim.imu();
+  std::vector<ImuSample> scaled = exact;
+  for (auto& s : scaled) s.gyro_rad_s += kScaleError * up_imu.dot(s.gyro_rad_s) * up_imu;
+  // What the scale error adds to the heading error: the largest difference over the run between
+  // the heading of the run on `scaled` and that on `exact`, and the heading turned through.
+  struct Outcome {
+    double added_error_deg = 0, turned_deg = 0;
+  };
+  const auto run = [&](double prior_sigma_yaw_deg) {
+    OdometryConfig cfg = base;
+    cfg.icp.prior_sigma_yaw_deg = prior_sigma_yaw_deg;
+    Odometry odom_exact(cfg), odom_scaled(cfg);
+    const std::vector<StampedPose> a = run_with_imu(sim, exact, odom_exact);
+    const std::vector<StampedPose> b = run_with_imu(sim, scaled, odom_scaled);
+    EXPECT_GT(a.size(), 400u);
+    EXPECT_EQ(a.size(), b.size());
+    Outcome o;
+    for (std::size_t k = 1; k < std::min(a.size(), b.size()); ++k) {
+      const double added =
+          std::abs(heading_error_deg(sim, b, b[k]) - heading_error_deg(sim, a, a[k]));
+      o.added_error_deg = std::max(o.added_error_deg, added);
+      const auto truth = [&](const StampedPose& p) {
+        return heading_rad(sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6))).linear());
+      };
+      o.turned_deg +=
+          std::abs(std::remainder(truth(a[k]) - truth(a[k - 1]), 2 * std::numbers::pi)) * 180 /
+          std::numbers::pi;
+    }
+    return o;
+  };
+  const Outcome tight = run(0.005), with_default = run(OdometryConfig{}.icp.prior_sigma_yaw_deg);
+  std::printf(
+      "turned through %.0f deg; the scale error adds at most %.3f deg of heading error "
+      "with the default yaw prior, %.3f deg with 0.005 deg per sweep\n",
+      tight.turned_deg, with_default.added_error_deg, tight.added_error_deg);
+
+  // The tight prior passes nearly all of the error on (measured 0.53 deg against 0.3 % of 186 deg,
+  // 0.56); the default about two thirds of that (0.34 deg; its mean over the run 0.18 against
+  // 0.28 deg). The map's pull takes tens of seconds, so a longer run keeps less.
+  EXPECT_GT(tight.added_error_deg, 0.7 * kScaleError * tight.turned_deg);
+  EXPECT_LT(with_default.added_error_deg, 0.75 * tight.added_error_deg);
 }

@@ -47,17 +47,24 @@ struct IcpConfig {
   /// vehicle changing speed by 2 m/s^2 drifts 6 cm from constant velocity in 0.25 s; slip adds
   /// to that. 0.01..10 (10 = practically no translation prior).
   double prior_sigma_m = 0.1;
-  /// Per-scan error of the IMU yaw-change prior, degrees. Default 0.005, from the gyro's
-  /// datasheet rather than from runs: the VN-100's angle random walk (6.2e-5 rad/s/sqrt(Hz),
-  /// fixtures/fomo/kalibr-vectornav.yaml) gives 0.0018 deg over a 0.25 s sweep, the residual
-  /// bias after the static window (~2e-5 rad/s) 0.0003 deg; the rest is room for heading
-  /// extraction under large roll/pitch. With the registration's own yaw noise of a few
-  /// hundredths of a degree per scan this is a complementary filter: the gyro carries the
-  /// heading from scan to scan and the registration pulls it toward the map over ~30 s. The
-  /// earlier default 0.05 let every scan's registration set the heading, and each new submap
-  /// then froze that scan's yaw error in: 3-4 deg of heading drift over the 2 km winter loop.
-  /// Scale it with the gyro (the MTi-30 in FoMo is ~9x noisier). 0.001..10.
-  double prior_sigma_yaw_deg = 0.005;
+  /// Per-scan error of the IMU yaw-change prior, degrees. Default 0.02. The gyro's white noise
+  /// alone would say 0.002-0.005 (the VN-100's angle random walk, 6.2e-5 rad/s/sqrt(Hz) in
+  /// fixtures/fomo/kalibr-vectornav.yaml, is 0.0018 deg over a 0.25 s sweep; measured on the
+  /// independent world: 0.002-0.006 deg per scan), and 0.005 was the default until session 25.
+  /// But a gyro's larger errors are not white: a scale-factor error (0.1-0.3 % in the
+  /// independent world) has the sign of the turn on every scan, and the bias wanders (1.3e-6
+  /// rad/s^2/sqrt(Hz): about 1.8 deg over the 17 min of a 2 km orange run). Held at 0.005 the
+  /// registration could not take them out: on the independent quarries the heading gained
+  /// exactly the generator's scale error (0.22 % of the turns), at 0.02 0.10 %. Over both
+  /// worlds, 31 sessions and the paper protocol, 0.01 / 0.02 / 0.05 were run (docs/benchmark.md,
+  /// session 25): 0.02 was better than 0.005 on Red (0.49 -> 0.44 %), Orange (1.46 -> 1.23 %)
+  /// and both independent quarries (KITTI 2-D 0.69 -> 0.59, 0.70 -> 0.63 %), even on the ditch
+  /// (0.61), while 0.05 let each scan's registration set the heading and every new submap freeze
+  /// its yaw error in (why 96a47a9 had tightened it from 0.05 to 0.005). With the
+  /// registration's own yaw noise of about 0.02 deg per scan this is a complementary filter
+  /// whose time constant is a few scans. Scale it with the gyro (the MTi-30 in FoMo is ~9x
+  /// noisier). 0.001..10.
+  double prior_sigma_yaw_deg = 0.02;
   /// Keep each source point's k nearest target points between iterations while the point has
   /// moved less than half the gap to its (k+1)-th neighbour, which proves they are still the
   /// k nearest (see NeighbourCache in icp2d.cpp). The result is the same as with false (a new

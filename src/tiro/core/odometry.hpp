@@ -272,10 +272,12 @@ struct ImuConfig {
   /// Online estimate of the gyro bias along the body's up axis: a Kalman filter on the heading
   /// innovation, what the registration's pairs alone say against the gyro-propagated heading
   /// (IcpResult). Why: the yaw prior holds the heading to the gyro (icp.prior_sigma_yaw_deg), so
-  /// the registration's pull on it is a few tenths of a percent per scan, and a residual bias
-  /// left by the static window turns the heading steadily (tiro red summer seed 1: 0.38 deg over
-  /// 216 s; the filter holds it to 0.06 deg). Default false: over three seeds per kind of both
-  /// simulators it moved the KITTI 2-D medians by less than their noise, and it made tiro's 2 km
+  /// a residual bias left by the static window turns the heading steadily (tiro red summer seed
+  /// 1 with the prior at 0.005 deg: 0.38 deg over 216 s; the filter held it to 0.06 deg; the
+  /// default 0.02 lets the registration take out more of it alone). Default false: over three
+  /// seeds per kind of both simulators (session 9) it moved the KITTI 2-D medians by less than
+  /// their noise (in session 25, with the prior at 0.005, it made the ditch worse: 0.61 -> 0.71
+  /// %, from a learned bias 2-3x the residual one), and it made tiro's 2 km
   /// orange runs worse in 3-D (seed 1: 1.84 -> 2.09 %), because there the innovations carry a
   /// turn-rate-proportional part that no gyro bias explains (docs/benchmark.md, session 9). Only
   /// with the Madgwick attitude, only from scans registered to a tilt-compatible submap outside

@@ -43,7 +43,9 @@ struct SubmapConfig {
   /// intersection that moves with the vehicle, and the registration stalls. Default false:
   /// on 21 sessions it halved tiro's quarry (KITTI 2-D median 1.76 -> 0.86 %) but lost the
   /// independent quarry winter (1.00 -> 1.17 %), where the velocity it carries already comes
-  /// from stalled scans (docs/benchmark.md, session 10).
+  /// from stalled scans (docs/benchmark.md, session 10). Since the yaw prior's default is 0.02
+  /// deg per sweep (session 25) the heading those scans give counts more, and the option no
+  /// longer helps over tiro's crest (test FallbackPriorTranslation: 0.70 m without, 0.89 m with).
   bool fallback_prior_translation = false;
 };
 
