@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "test_helpers.hpp"
 #include "tiro/eval/metrics.hpp"
@@ -194,4 +195,35 @@ TEST(EvalUnits, PlanarAlignmentNeverMirrorsAStraightStart) {
   EXPECT_LT(eval::evaluate(gt, est, o).ape_rmse_m, 0.05);
   o.alignment = eval::Alignment::kFull;
   EXPECT_LT(eval::evaluate(gt, est, o).ape_rmse_m, 0.05);
+}
+
+TEST(EvalUnits, KabschAlignmentReportsTheTiltItApplied) {
+  // A path that turns and climbs from its start, so that its first quarter fixes all three
+  // axes; the estimate is the same path tilted by 2 deg about x. Kabsch takes the tilt out and
+  // says so; without an alignment, or in 2-D (a rotation about z only), nothing is tilted.
+  Trajectory gt, est;
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(2.0 * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  for (int i = 0; i <= 400; ++i) {
+    const double a = 0.01 * i;
+    StampedPose g;
+    g.t_s = i;
+    g.T_world_body.translation() << 30 * std::sin(a), 30 * (1 - std::cos(a)), 0.02 * i;
+    StampedPose e = g;
+    e.T_world_body.translation() = tilt * g.T_world_body.translation();
+    e.T_world_body.linear() = tilt;
+    gt.push_back(g);
+    est.push_back(e);
+  }
+  eval::EvalOptions opt;
+  const auto kabsch = eval::evaluate(gt, est, opt);
+  EXPECT_NEAR(kabsch.alignment_tilt_deg, 2.0, 1e-6);
+  EXPECT_LT(kabsch.ape_rmse_m, 1e-6);
+  opt.alignment = A::kNone;
+  const auto none = eval::evaluate(gt, est, opt);
+  EXPECT_EQ(none.alignment_tilt_deg, 0.0);
+  EXPECT_GT(none.ape_rmse_m, 0.1);
+  opt.alignment = A::kKabsch;
+  opt.planar = true;
+  EXPECT_NEAR(eval::evaluate(gt, est, opt).alignment_tilt_deg, 0.0, 1e-9);
 }

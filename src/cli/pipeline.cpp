@@ -334,6 +334,7 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
     j["rte100_pct"] = number_or_null(sum.eval3d->rte100_pct);
     j["ape_rmse_m"] = number_or_null(sum.eval3d->ape_rmse_m);
     j["final_error_m"] = number_or_null(sum.eval3d->final_error_m);
+    j["alignment_tilt_deg"] = number_or_null(sum.eval3d->alignment_tilt_deg);
     j["kitti_t_err_pct"] = number_or_null(sum.eval3d->kitti.t_err_pct);
     j["kitti_r_err_deg_per_100m"] = number_or_null(sum.eval3d->kitti.r_err_deg_per_100m);
     j["eval_3d"] = eval_to_json(*sum.eval3d, {});

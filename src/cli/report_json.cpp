@@ -17,6 +17,7 @@ nlohmann::json eval_to_json(const eval::EvalResult& r, const eval::EvalOptions& 
   j["time_shift_s"] = r.time_shift_s;
   j["ape_rmse_m"] = number_or_null(r.ape_rmse_m);
   j["final_error_m"] = number_or_null(r.final_error_m);
+  j["alignment_tilt_deg"] = number_or_null(r.alignment_tilt_deg);
   j["ref_path_length_m"] = r.ref_path_length_m;
   j["rte100_pct"] = number_or_null(r.rte100_pct);
   j["kitti_t_err_pct"] = number_or_null(r.kitti.t_err_pct);

@@ -345,6 +345,7 @@ EvalResult evaluate(const Trajectory& reference, const Trajectory& estimate,
     if (opt.alignment == Alignment::kStart) align = umeyama(ep, rp, 1000);
     if (opt.alignment == Alignment::kFull) align = umeyama(ep, rp, n);
   }
+  r.alignment_tilt_deg = std::acos(std::clamp(align.R(2, 2), -1.0, 1.0)) * 180.0 / std::numbers::pi;
   for (std::size_t k = 0; k < n; ++k) {
     ep[k] = align.R * ep[k] + align.t;
     est_T[k].linear() = align.R * est_T[k].linear();

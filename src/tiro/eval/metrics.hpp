@@ -71,6 +71,10 @@ struct EvalResult {
   double time_shift_s = 0;
   double ape_rmse_m = 0;
   double final_error_m = 0;
+  /// How far the alignment turned the estimate's up axis, deg (0 for none and in 2-D). Kabsch on
+  /// a nearly straight first quarter is poorly determined about that line: a large value with a
+  /// small height error before alignment means the 3-D score measures the alignment.
+  double alignment_tilt_deg = 0;
   double ref_path_length_m = 0;
   bool ref_has_orientation = false;
   std::vector<RteResult> rte;
