@@ -885,7 +885,6 @@ TEST(YawPrior, LetsTheMapHoldTheHeadingAgainstAGyroScaleError) {
       "turned through %.0f deg; the scale error adds at most %.3f deg of heading error "
       "with the default yaw prior, %.3f deg with 0.005 deg per sweep\n",
       tight.turned_deg, with_default.added_error_deg, tight.added_error_deg);
-
   // The tight prior passes nearly all of the error on (measured 0.53 deg against 0.3 % of 186 deg,
   // 0.56); the default about two thirds of that (0.34 deg; its mean over the run 0.18 against
   // 0.28 deg). The map's pull takes tens of seconds, so a longer run keeps less.
