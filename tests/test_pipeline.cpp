@@ -234,23 +234,6 @@ namespace {
 // Heading (rad) of a rotation about the world z axis, for the yaw comparisons below.
 double heading_rad(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
-// Streams the simulator's scans into `odom` with the IMU samples `imu` (sim.imu() with an error
-// added) up to the end of each sweep; returns the poses after the IMU is ready.
-std::vector<StampedPose> run_with_imu(const sim::Simulator& sim, const std::vector<ImuSample>& imu,
-                                      Odometry& odom) {
-  std::size_t next = 0;
-  std::vector<StampedPose> poses;
-  for (std::size_t i = 0; i < sim.num_scans(); ++i) {
-    const PolarScan scan = sim.scan(i);
-    while (next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back())
-      odom.add_imu(imu[next++]);
-    if (next < imu.size()) odom.add_imu(imu[next++]);
-    const auto r = odom.add_scan(scan);
-    if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
-  }
-  return poses;
-}
-
 // The first 130 s of tiro red summer seed 4 (flat streets, 186 deg of turns), tiro's config with
 // its extrinsics, and the IMU's up axis: for the gyro-error tests.
 struct RedStreets {
@@ -268,11 +251,16 @@ struct RedStreets {
   Eigen::Vector3d up_imu = base.T_base_imu.linear().transpose() * Eigen::Vector3d::UnitZ();
 };
 
+// The truth at a pose's stamp.
+Eigen::Isometry3d truth_at(const sim::Simulator& sim, const StampedPose& p) {
+  return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
+}
+
 // Heading error (deg) of pose p against the truth, both relative to the first of `poses`.
 double heading_error_deg(const sim::Simulator& sim, const std::vector<StampedPose>& poses,
                          const StampedPose& p) {
   const auto truth = [&](const StampedPose& q) -> Eigen::Matrix3d {
-    return sim.truth_at_us(std::int64_t(std::llround(q.t_s * 1e6))).linear();
+    return truth_at(sim, q).linear();
   };
   const double est =
       heading_rad(poses.front().T_world_body.linear().transpose() * p.T_world_body.linear());
@@ -282,15 +270,12 @@ double heading_error_deg(const sim::Simulator& sim, const std::vector<StampedPos
 
 }  // namespace
 
-// Streams every scan of `sim` (with the IMU up to the end of each sweep) into tiro configured by
-// `cfg` plus the simulator's extrinsics, and hands each result to `on_scan`.
-// `keep_imu` drops the IMU samples it returns false for (an IMU gap).
-void stream_sim(const sim::Simulator& sim, OdometryConfig cfg,
-                const std::function<void(const ScanResult&)>& on_scan,
-                const std::function<bool(std::int64_t)>& keep_imu = {}) {
-  const auto imu = sim.imu();
-  io::set_extrinsics(cfg, sim.calibration());
-  Odometry odom(cfg);
+// Streams every scan of `sim` into `odom`, with the samples of `imu` up to the end of each
+// sweep, and hands each result to `on_scan`. `keep_imu` drops the IMU samples it returns false
+// for (an IMU gap).
+void stream_scans(const sim::Simulator& sim, const std::vector<ImuSample>& imu, Odometry& odom,
+                  const std::function<void(const ScanResult&)>& on_scan,
+                  const std::function<bool(std::int64_t)>& keep_imu = {}) {
   std::size_t next = 0;
   for (std::size_t i = 0; i < sim.num_scans(); ++i) {
     const PolarScan scan = sim.scan(i);
@@ -300,9 +285,26 @@ void stream_sim(const sim::Simulator& sim, OdometryConfig cfg,
   }
 }
 
-// The truth at a pose's stamp.
-Eigen::Isometry3d truth_at(const sim::Simulator& sim, const StampedPose& p) {
-  return sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6)));
+// Streams every scan of `sim` (with the IMU up to the end of each sweep) into tiro configured by
+// `cfg` plus the simulator's extrinsics, and hands each result to `on_scan`.
+// `keep_imu` drops the IMU samples it returns false for (an IMU gap).
+void stream_sim(const sim::Simulator& sim, OdometryConfig cfg,
+                const std::function<void(const ScanResult&)>& on_scan,
+                const std::function<bool(std::int64_t)>& keep_imu = {}) {
+  io::set_extrinsics(cfg, sim.calibration());
+  Odometry odom(cfg);
+  stream_scans(sim, sim.imu(), odom, on_scan, keep_imu);
+}
+
+// The poses of `odom` over every scan of `sim`, fed the IMU samples `imu` (sim.imu() with an
+// error added), once the IMU is ready.
+std::vector<StampedPose> run_with_imu(const sim::Simulator& sim, const std::vector<ImuSample>& imu,
+                                      Odometry& odom) {
+  std::vector<StampedPose> poses;
+  stream_scans(sim, imu, odom, [&](const ScanResult& r) {
+    if (r.diag.status != ScanStatus::kImuNotReady) poses.push_back(r.pose);
+  });
+  return poses;
 }
 
 // The displacement from `from` to `to`, in `from`'s frame.
@@ -682,8 +684,9 @@ TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
   // than imu.recovery_tilt_deg then; with the gap 35 ms later it does), and madgwick_beta alone
   // takes half a minute to remove. The tilt aid sees the error as gravity leaking into the
   // accelerometer against the registered positions, and turns it out once a window of them after
-  // the gap is in (at 70 s). Measured: 0.23 deg rms over 72-90 s with it, 1.17 deg without (0.40
-  // and 1.16 deg with the paper's velocity prior, imu.velocity_gain 1).
+  // the gap is in (at 70 s). Measured: 0.24 deg rms over 72-90 s with it, 1.20 deg without (0.23
+  // and 1.17 with session 24's yaw prior of 0.005 deg; 0.40 and 1.16 deg with the paper's
+  // velocity prior, imu.velocity_gain 1).
   auto sim_cfg = sim::make_simulator_config("quarry", "winter", 3);
   sim_cfg.max_duration_s = 90;
   const sim::Simulator sim(sim_cfg);
@@ -729,7 +732,8 @@ TEST(VelocityFilter, TheTiltAidKeepsItFromRunningAwayAfterAnImuGap) {
   // which leaks 0.6 m/s^2 of gravity into the accelerometer, more than the capped pull follows:
   // without the tilt aid the velocity runs off (over the gap sweep this run had the worst ratio
   // to its gapless run, 6.72; 2.13 with the aid). Measured here, the horizontal displacement
-  // error from 55 s to 120 s in the vehicle's frame at 55 s: 2.04 m with the aid, 10.77 m without.
+  // error from 55 s to 120 s in the vehicle's frame at 55 s: 2.22 m with the aid, 10.48 m without
+  // (2.04 and 10.77 m with session 24's yaw prior of 0.005 deg).
   auto sim_cfg = sim::make_simulator_config("quarry", "winter", 3);
   sim_cfg.max_duration_s = 120;
   const sim::Simulator sim(sim_cfg);
@@ -872,7 +876,7 @@ TEST(YawPrior, LetsTheMapHoldTheHeadingAgainstAGyroScaleError) {
           std::abs(heading_error_deg(sim, b, b[k]) - heading_error_deg(sim, a, a[k]));
       o.added_error_deg = std::max(o.added_error_deg, added);
       const auto truth = [&](const StampedPose& p) {
-        return heading_rad(sim.truth_at_us(std::int64_t(std::llround(p.t_s * 1e6))).linear());
+        return heading_rad(truth_at(sim, p).linear());
       };
       o.turned_deg +=
           std::abs(std::remainder(truth(a[k]) - truth(a[k - 1]), 2 * std::numbers::pi)) * 180 /

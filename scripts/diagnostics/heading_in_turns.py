@@ -16,32 +16,28 @@ import sys
 
 import numpy as np
 
+from attitude_vs_truth import euler_zyx_deg, load_tum
+
 WINDOW_S = 15.0
 TURN_DEG = 20.0
 
 
-def load_tum(path):
-    a = np.loadtxt(path)
-    return a[:, 0], a[:, 4:8]
-
-
 def heading_rad(q):
-    x, y, z, w = q.T
-    return np.unwrap(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    return np.radians(euler_zyx_deg(q)[2])  # unwrapped
 
 
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     session = sys.argv[1]
-    t_gt, q_gt = load_tum(os.path.join(session, "gt_6dof.txt"))
+    t_gt, _, q_gt = load_tum(os.path.join(session, "gt_6dof.txt"))
     meta = os.path.join(session, "metadata", "generator.json")
     if os.path.exists(meta):
         scale = json.load(open(meta)).get("gyro_scale_factor")
         if scale:
             print("gyro scale-factor error (generator, z axis): %+.3f %%" % (100 * scale[2]))
     for run in sys.argv[2:]:
-        t, q = load_tum(os.path.join(run, "trajectory.tum"))
+        t, _, q = load_tum(os.path.join(run, "trajectory.tum"))
         idx = np.searchsorted(t_gt, t).clip(0, len(t_gt) - 1)
         truth = heading_rad(q_gt[idx])
         error = heading_rad(q) - truth
