@@ -62,6 +62,8 @@ submaps:
   fallback_radius_m: 40            # m; nearest submap for the scan that leaves r_submap (>= r_submap_m)
   sticky: true                     # keep the previous scan's submap while compatible (not in the paper)
   fallback_prior_translation: false  # fallback across theta_tilt: heading only, translation from the prior (experimental)
+  young_submap_scans: 0            # experimental, 1 = registrations against one-scan submaps lean on the prior for translation (see SubmapConfig)
+  young_submap_prior_sigma_m: 0.015  # m per scan, their translation prior (registration.prior_sigma_m otherwise)
 registration:
   voxel_m: 1                       # Table I, d_voxel
   knn: 4                           # Table I, k_nn

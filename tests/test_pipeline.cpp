@@ -448,6 +448,18 @@ TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
 }
 
+TEST(YoungSubmaps, LeanOnThePriorThroughTheQuarrysRamps) {
+  // Where the tilt passes theta_tilt a new submap starts, and the scan after it registers
+  // against that one scan, whose points are mostly where the tilted beam meets the terrain (they
+  // move with the vehicle). With submaps.young_submap_scans 1 (off by default) those
+  // registrations take a tight translation prior. tiro's quarry winter s3, first 140 s (the 28
+  // deg ramp down, then the rolling pit floor at 8-14 deg): the displacement error at the end is
+  // 0.86 m with it and 1.89 m without.
+  const auto off = run_quarry(3, 140, [](OdometryConfig&) {});
+  const auto on = run_quarry(3, 140, [](OdometryConfig& c) { c.submaps.young_submap_scans = 1; });
+  EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
+}
+
 TEST(Height, CrossesTheCrestAndTheFootOfARampWithoutAJump) {
   // The height of each scan is set so that the body's displacement lies in its chassis plane.
   // The body origin (base_link, above the wheels) moves so; the radar, 0.92 m from it along

@@ -787,6 +787,15 @@ void Odometry::tilt_filter(const ScanState& s, std::vector<Eigen::Vector2d>& sou
   d.source_voxels = static_cast<int>(source.size());
 }
 
+// Whether the prior's velocity has been checked by registrations since anything that could have
+// thrown it off: an unknown gyro bias (moving start), an IMU gap, the attitude's recovery from
+// one, a tilt reset (for a window of imu.tilt_aid_window_s after them, which the tilt aid needs).
+bool Odometry::prior_settled(const ScanState& s) const {
+  if (bias_pending_ || recovering_ || s.after_reset || s.imu_gap_s > 0) return false;
+  const auto window_us = static_cast<std::int64_t>(cfg_.imu.tilt_aid_window_s * 1e6);
+  return gaps_ == 0 || s.t0_us > std::max(gap_end_us_, recovery_end_us_) + window_us;
+}
+
 // Point-to-point ICP (Sec. III) in the submap plane from the prior. With translational deskew
 // (the paper's future work) each further pass re-deskews with the velocity this scan's own
 // registration implies (see DeskewConfig::translation_passes).
@@ -816,6 +825,11 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
         std::max(icp_cfg.prior_sigma_m, cfg_.imu.gap_heading_translation_sigma_m);
     icp_cfg.max_correction_m = std::max(icp_cfg.max_correction_m, 3.0 * icp_cfg.prior_sigma_m);
   }
+  // A submap just started (SubmapConfig::young_submap_scans, experimental): the translation leans
+  // on the prior, unless that prior may still be off.
+  if (s.submap->scans <= cfg_.submaps.young_submap_scans && prior_settled(s))
+    icp_cfg.prior_sigma_m =
+        std::min(icp_cfg.prior_sigma_m, cfg_.submaps.young_submap_prior_sigma_m);
   for (int pass = 0; pass < passes; ++pass) {
     if (pass > 0) {
       const double dt = double(s.t0_us - t_prev_us_) * 1e-6;

@@ -421,6 +421,7 @@ class Odometry : public OdometryMethod {
   void enter_transition(ScanState& s);
   void predict(ScanState& s) const;
   void deskew(ScanState& s, const Eigen::Vector3d& velocity_world_m_s) const;
+  bool prior_settled(const ScanState& s) const;
   Eigen::Vector3d predicted_radar_velocity(const ScanState& s) const;
   void after_tilt_reset(ScanState& s);
   void find_submap(ScanState& s, ScanDiagnostics& d);

@@ -46,7 +46,30 @@ struct SubmapConfig {
   /// from stalled scans (docs/benchmark.md, session 10). Since the yaw prior's default is 0.02
   /// deg per sweep (session 25) the heading those scans give counts more, and the option no
   /// longer helps over tiro's crest (test FallbackPriorTranslation: 0.70 m without, 0.89 m with).
+  /// With young_submap_scans as well and the paper's velocity prior, the two carry one velocity
+  /// from scan to scan over the crest (3.43 m against 0.87 m; session 26).
   bool fallback_prior_translation = false;
+  /// EXPERIMENTAL, off by default. A registration against a submap holding at most this many
+  /// scans (one just started) takes the tighter translation prior young_submap_prior_sigma_m
+  /// instead of registration.prior_sigma_m (with registration.prior_term; the heading is still
+  /// registered). Why: against one scan the registration is scan-to-scan, and most new submaps
+  /// start where the tilt has passed theta_tilt (a ramp's foot or crest, a rut), where the
+  /// terrain returns move with the vehicle and one scan has few fixed targets to outvote them.
+  /// The translation registered against tilt-started one-scan submaps was 8.7 % short on tiro's
+  /// quarry winter s3 and 10.5 % on the independent quarry winter s1 (the prior, carried by the
+  /// accelerometer: 0.6 and 2.2 %); in the independent ditch s2 the prior was the worse one
+  /// (+9.0 % against +2.7 %). With 1, over 36 sessions of both worlds the KITTI 2-D median
+  /// improves on every kind but the ditch (0.62 -> 0.70 %), 28 of 36 sessions (docs/benchmark.md,
+  /// session 26). Why it is off: it leans on the velocity prior, and after an IMU gap or a
+  /// moving start that prior is off for longer than any window tried (Reliability.TwoSecondImuGap
+  /// 0.87 -> 1.66 % against a bound of 1.11; the moving start 2.55 % against 0.96). Not applied
+  /// while the gyro bias is unknown, over a gap, and for imu.tilt_aid_window_s after a gap or its
+  /// recovery. The gyro-prior and radar-only baselines never use it. Default 0; 1 = on.
+  int young_submap_scans = 0;
+  /// Translation prior sigma of those registrations, m per scan. Default 0.015, the tightest of
+  /// 0.015 / 0.03 / 0.05 tried on the 36 sessions, which gained the most on the quarries
+  /// (session 26); 0.005-0.1 are sensible.
+  double young_submap_prior_sigma_m = 0.015;
 };
 
 struct Submap {

@@ -135,6 +135,8 @@ void validate(const OdometryConfig& c) {
   req(c.submaps.r_submap_m > 0, "submaps.r_submap_m must be > 0");
   req(c.submaps.theta_tilt_deg > 0, "submaps.theta_tilt_deg must be > 0");
   req(c.submaps.max_submaps >= 1, "submaps.max_submaps must be >= 1");
+  req(c.submaps.young_submap_scans >= 0, "submaps.young_submap_scans must be >= 0");
+  req(c.submaps.young_submap_prior_sigma_m > 0, "submaps.young_submap_prior_sigma_m must be > 0");
   req(c.submaps.fallback_radius_m >= c.submaps.r_submap_m,
       "submaps.fallback_radius_m must be >= submaps.r_submap_m");
   req(c.deskew.translation_passes >= 1 && c.deskew.translation_passes <= 5,

@@ -84,6 +84,8 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("max_submaps", c.submaps.max_submaps);
     s.field("fallback_radius_m", c.submaps.fallback_radius_m);
     s.field("sticky", c.submaps.sticky);
+    s.field("young_submap_scans", c.submaps.young_submap_scans);
+    s.field("young_submap_prior_sigma_m", c.submaps.young_submap_prior_sigma_m);
     s.field("fallback_prior_translation", c.submaps.fallback_prior_translation);
     s.field_enum("on_no_submap", c.on_no_submap,
                  EnumNames<NoSubmapPolicy>{
