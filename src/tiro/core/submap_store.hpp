@@ -60,11 +60,14 @@ struct SubmapConfig {
   /// accelerometer: 0.6 and 2.2 %); in the independent ditch s2 the prior was the worse one
   /// (+9.0 % against +2.7 %). With 1, over 36 sessions of both worlds the KITTI 2-D median
   /// improves on every kind but the ditch (0.62 -> 0.70 %), 28 of 36 sessions (docs/benchmark.md,
-  /// session 26). Why it is off: it leans on the velocity prior, and after an IMU gap or a
-  /// moving start that prior is off for longer than any window tried (Reliability.TwoSecondImuGap
-  /// 0.87 -> 1.66 % against a bound of 1.11; the moving start 2.55 % against 0.96). Not applied
-  /// while the gyro bias is unknown, over a gap, and for imu.tilt_aid_window_s after a gap or its
-  /// recovery. The gyro-prior and radar-only baselines never use it. Default 0; 1 = on.
+  /// session 26). Why it is off: it leans on the velocity prior, which an IMU gap throws off;
+  /// over the tilt aid's gap test the displacement error goes 2.22 -> 5.11 m
+  /// (VelocityFilter.TheTiltAidKeepsItFromRunningAwayAfterAnImuGap), and the reliability runs
+  /// with a gap or a moving start no longer gain what the clean run gains (clean 1.35 -> 0.74 %,
+  /// 2 s gap 1.44 -> 1.66 %, moving start 1.76 -> 1.76 %), so their bounds relative to the clean
+  /// run fail. Not applied while the gyro bias is unknown, over a gap, and for
+  /// imu.tilt_aid_window_s after a gap or its recovery. The gyro-prior and radar-only baselines
+  /// never use it. Default 0; 1 = on.
   int young_submap_scans = 0;
   /// Translation prior sigma of those registrations, m per scan. Default 0.015, the tightest of
   /// 0.015 / 0.03 / 0.05 tried on the 36 sessions, which gained the most on the quarries
