@@ -267,6 +267,11 @@ TEST(Reliability, ConfigKeysValuesAndRangesAreCheckedWithFileAndKeyPath) {
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
   EXPECT_NE(msg.find("max_iterations must be in 1..1000"), std::string::npos) << msg;
   EXPECT_EQ(load_error("registration:\n  max_iterations: 30\n"), "");
+  msg = load_error("submaps:\n  young_submap_prior_sigma_m: 0\n");
+  EXPECT_NE(msg.find("submaps.young_submap_prior_sigma_m must be > 0"), std::string::npos) << msg;
+  msg = load_error("submaps:\n  young_submap_scans: -1\n");
+  EXPECT_NE(msg.find("submaps.young_submap_scans must be >= 0"), std::string::npos) << msg;
+  EXPECT_EQ(load_error("submaps:\n  young_submap_scans: 1\n"), "");
 }
 
 TEST(Reliability, BadCommandLineNumbersAreRejectedAtParseTime) {

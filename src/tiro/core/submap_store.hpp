@@ -67,7 +67,7 @@ struct SubmapConfig {
   /// 2 s gap 1.44 -> 1.66 %, moving start 1.76 -> 1.76 %), so their bounds relative to the clean
   /// run fail. Not applied while the gyro bias is unknown, over a gap, and for
   /// imu.tilt_aid_window_s after a gap or its recovery. The gyro-prior and radar-only baselines
-  /// never use it. Default 0; 1 = on.
+  /// were not measured with it (it is tiro's, not theirs). Default 0; 1 = on.
   int young_submap_scans = 0;
   /// Translation prior sigma of those registrations, m per scan. Default 0.015, the tightest of
   /// 0.015 / 0.03 / 0.05 tried on the 36 sessions, which gained the most on the quarries
