@@ -64,6 +64,8 @@ submaps:
   fallback_prior_translation: false  # fallback across theta_tilt: heading only, translation from the prior (experimental)
   young_submap_scans: 0            # experimental, 1 = registrations against one-scan submaps lean on the prior for translation (see SubmapConfig)
   young_submap_prior_sigma_m: 0.015  # m per scan, their translation prior (registration.prior_sigma_m otherwise)
+  young_submap_check_s: 1.0         # s, time constant of the check that registrations against grown submaps agree with the prior (0 = no check)
+  young_submap_max_prior_error_m_s: 0.4  # m/s, the check: running mean of registered minus predicted velocity at most this
 registration:
   voxel_m: 1                       # Table I, d_voxel
   knn: 4                           # Table I, k_nn

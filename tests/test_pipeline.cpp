@@ -454,7 +454,7 @@ TEST(YoungSubmaps, LeanOnThePriorThroughTheQuarrysRamps) {
   // move with the vehicle). With submaps.young_submap_scans 1 (off by default) those
   // registrations take a tight translation prior. tiro's quarry winter s3, first 140 s (the 28
   // deg ramp down, then the rolling pit floor at 8-14 deg): the displacement error at the end is
-  // 0.86 m with it and 1.89 m without.
+  // 0.79 m with it and 1.89 m without (0.86 m before the check of young_submap_check_s).
   const auto off = run_quarry(3, 140, [](OdometryConfig&) {});
   const auto on = run_quarry(3, 140, [](OdometryConfig& c) { c.submaps.young_submap_scans = 1; });
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
@@ -689,6 +689,36 @@ std::function<bool(std::int64_t)> outside_the_seed3_gap(const sim::Simulator& si
   };
 }
 
+sim::SimulatorConfig quarry_seed3_first_120s() {
+  auto c = sim::make_simulator_config("quarry", "winter", 3);
+  c.max_duration_s = 120;
+  return c;
+}
+
+// Horizontal displacement error from 55 s to the end, in the vehicle's frame at 55 s, with the
+// seed-3 gap cut out of the IMU; on_scan sees every scan from 55 s on.
+double displacement_error_over_the_seed3_gap_m(
+    const sim::Simulator& sim, const OdometryConfig& cfg,
+    const std::function<void(const ScanResult&)>& on_scan = {}) {
+  const std::int64_t t_start_us = sim.imu().front().t_us;
+  std::vector<StampedPose> poses;
+  stream_sim(
+      sim, cfg,
+      [&](const ScanResult& r) {
+        if (r.pose.t_s * 1e6 < double(t_start_us) + 55e6) return;
+        poses.push_back(r.pose);
+        if (on_scan) on_scan(r);
+      },
+      outside_the_seed3_gap(sim));
+  if (poses.size() < 2) return 1e9;
+  const auto& a = poses.front();
+  const auto& b = poses.back();
+  return (displacement_in(a.T_world_body, b.T_world_body) -
+          displacement_in(truth_at(sim, a), truth_at(sim, b)))
+      .head<2>()
+      .norm();
+}
+
 TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
   // tiro's winter quarry, seed 3: a 2 s gap from 57.565 s, over a dip in the quarry floor (one of
   // the gap sweep's, scripts/diagnostics/imu_gap_sweep.py). The bridge leaves -3.5 deg of pitch
@@ -746,34 +776,50 @@ TEST(VelocityFilter, TheTiltAidKeepsItFromRunningAwayAfterAnImuGap) {
   // to its gapless run, 6.72; 2.13 with the aid). Measured here, the horizontal displacement
   // error from 55 s to 120 s in the vehicle's frame at 55 s: 2.22 m with the aid, 10.48 m without
   // (2.04 and 10.77 m with session 24's yaw prior of 0.005 deg).
-  auto sim_cfg = sim::make_simulator_config("quarry", "winter", 3);
-  sim_cfg.max_duration_s = 120;
-  const sim::Simulator sim(sim_cfg);
-  const std::int64_t t_start_us = sim.imu().front().t_us;
-  const auto keep_imu = outside_the_seed3_gap(sim);
+  const sim::Simulator sim(quarry_seed3_first_120s());
   const auto displacement_error_m = [&](double window_s) {
     OdometryConfig cfg;
     cfg.imu.tilt_aid_window_s = window_s;
-    std::vector<StampedPose> poses;
-    stream_sim(
-        sim, cfg,
-        [&](const ScanResult& r) {
-          if (r.pose.t_s * 1e6 >= double(t_start_us) + 55e6) poses.push_back(r.pose);
-        },
-        keep_imu);
-    if (poses.size() < 2) return 1e9;
-    const auto& a = poses.front();
-    const auto& b = poses.back();
-    return (displacement_in(a.T_world_body, b.T_world_body) -
-            displacement_in(truth_at(sim, a), truth_at(sim, b)))
-        .head<2>()
-        .norm();
+    return displacement_error_over_the_seed3_gap_m(sim, cfg);
   };
   const double aided_m = displacement_error_m(10), unaided_m = displacement_error_m(0);
   std::printf("displacement error 55-120 s over a 2 s IMU gap: %.2f m aided, %.2f m not\n", aided_m,
               unaided_m);
   EXPECT_LT(aided_m, 3.0);
   EXPECT_LT(aided_m, 0.5 * unaided_m);
+}
+
+TEST(YoungSubmaps, AreNotLeanedOnWhileTheRegistrationsDisagreeWithThePrior) {
+  // submaps.young_submap_scans (off by default) leans the translation of registrations against a
+  // one-scan submap on the velocity prior. After the 2 s IMU gap of the test above the velocity
+  // the prior carries is off by 0.7-1.4 m/s for 15 s (-3.5 deg of pitch error leaks gravity into
+  // it); the check (submaps.young_submap_check_s) lets the option act only while the
+  // registrations against grown submaps agree with the prior. With the option, the horizontal
+  // displacement error from 55 s to 120 s: 4.50 m with the check (no scan leaned on the prior in
+  // the 16 s after the gap), 6.04 m without it (3 did); 2.22 m with the option off. Six gap starts
+  // 0.1-0.4 s either side (tiro run on the session with the gap cut out, the same window): with
+  // and without the check within 0.02 m at four, 1.10 -> 0.82 m and 0.07 -> 0.32 m at two; the
+  // checked option beats off at five of six (docs/benchmark.md, session 27).
+  const sim::Simulator sim(quarry_seed3_first_120s());
+  const std::int64_t t_start_us = sim.imu().front().t_us;
+  const auto displacement_error_m = [&](double check_s) {
+    OdometryConfig cfg;
+    cfg.submaps.young_submap_scans = 1;
+    cfg.submaps.young_submap_check_s = check_s;
+    int leaned_after_gap = 0;
+    const double error_m =
+        displacement_error_over_the_seed3_gap_m(sim, cfg, [&](const ScanResult& r) {
+          leaned_after_gap +=
+              r.diag.young_submap_prior && r.pose.t_s * 1e6 < double(t_start_us) + 75e6;
+        });
+    std::printf("check %.1f s: %d scans leaned on the prior within 16 s after the gap\n", check_s,
+                leaned_after_gap);
+    return error_m;
+  };
+  const double checked_m = displacement_error_m(1.0), unchecked_m = displacement_error_m(0);
+  std::printf("displacement error 55-120 s with young_submap_scans 1: %.2f m checked, %.2f m not\n",
+              checked_m, unchecked_m);
+  EXPECT_LT(checked_m, 0.8 * unchecked_m);
 }
 
 TEST(Attitude, FollowsTheTruthOverARampWithTheDefaultGain) {

@@ -185,7 +185,7 @@ MethodRun::MethodRun(const io::SequenceSource& src, const RunOptions& requested,
       "icp_correspondences,icp_rmse_m,matched_submap,inserted_submap,submaps,ms_decode,ms_features,"
       "ms_deskew,ms_lookup,ms_filter,ms_icp,ms_update,ms_total,heading_correction_deg,"
       "heading_innovation_deg,yaw_bias_rad_s,tilt_transition,along_track_accel_m_s2,tilt_aid_"
-      "deg\n");
+      "deg,prior_error_m_s,young_submap_prior\n");
 }
 
 MethodRun::~MethodRun() {
@@ -215,12 +215,13 @@ double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
   std::fprintf(
       m.diag,
       "%d,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.5f,"
-      "%.5f,%.3e,%d,%.4f,%.4f\n",
+      "%.5f,%.3e,%d,%.4f,%.4f,%.4f,%d\n",
       m.sum.scans, pose.t_s, to_string(d.status), d.features, d.after_tilt_filter, d.source_voxels,
       d.submap_points, d.icp_iterations, d.icp_correspondences, d.icp_rmse_m, d.matched_submap,
       d.inserted_submap, d.submaps, decode_ms, d.ms_features, d.ms_deskew, d.ms_lookup, d.ms_filter,
       d.ms_icp, d.ms_update, d.ms_total, d.heading_correction_deg, d.heading_innovation_deg,
-      d.yaw_bias_rad_s, int(d.tilt_transition), d.along_track_accel_m_s2, d.tilt_aid_deg);
+      d.yaw_bias_rad_s, int(d.tilt_transition), d.along_track_accel_m_s2, d.tilt_aid_deg,
+      d.prior_error_m_s, int(d.young_submap_prior));
   ++m.sum.scans;
   return d.ms_total;
 }

@@ -787,13 +787,50 @@ void Odometry::tilt_filter(const ScanState& s, std::vector<Eigen::Vector2d>& sou
   d.source_voxels = static_cast<int>(source.size());
 }
 
-// Whether the prior's velocity has been checked by registrations since anything that could have
-// thrown it off: an unknown gyro bias (moving start), an IMU gap, the attitude's recovery from
-// one, a tilt reset (for a window of imu.tilt_aid_window_s after them, which the tilt aid needs).
+// Whether anything is known to have thrown the prior's velocity off (SubmapConfig::
+// young_submap_scans): an unknown gyro bias (moving start), an IMU gap, the attitude's recovery
+// from one, a tilt reset. After them prior_trusted decides, from the registrations.
 bool Odometry::prior_settled(const ScanState& s) const {
-  if (bias_pending_ || recovering_ || s.after_reset || s.imu_gap_s > 0) return false;
-  const auto window_us = static_cast<std::int64_t>(cfg_.imu.tilt_aid_window_s * 1e6);
-  return gaps_ == 0 || s.t0_us > std::max(gap_end_us_, recovery_end_us_) + window_us;
+  return !(bias_pending_ || recovering_ || s.after_reset || s.imu_gap_s > 0);
+}
+
+// Whether the registrations that were free to disagree with the prior have lately agreed with it
+// (SubmapConfig::young_submap_check_s): the running mean of how far they land from it, as a
+// velocity, is within young_submap_max_prior_error_m_s. After a 2 s IMU gap on tiro's quarry
+// winter s3 (57.6 s) it was 0.7-1.4 m/s for 15 s; in steady driving its median is 0.02-0.06 m/s.
+bool Odometry::prior_trusted() const {
+  const SubmapConfig& c = cfg_.submaps;
+  if (c.young_submap_check_s <= 0) return true;
+  if (!prior_checked_) return false;
+  return prior_error_mean_m_s_.norm() <= c.young_submap_max_prior_error_m_s;
+}
+
+// A scan registered against a grown submap, with its translation free, checks the prior: the
+// running mean (time constant young_submap_check_s) of registered minus predicted position over
+// the interval. A scan that leaned on the prior or took its translation tells nothing about it;
+// a lost registration or an IMU gap forgets the mean.
+void Odometry::check_prior(const ScanState& s, ScanDiagnostics& d) {
+  const SubmapConfig& c = cfg_.submaps;
+  if (c.young_submap_scans <= 0 || !have_pose_) return;
+  const bool lost =
+      d.status == ScanStatus::kNoSubmap || d.status == ScanStatus::kRegistrationFailed;
+  if (lost || s.imu_gap_s > 0 || s.after_reset) {
+    prior_checked_ = false;
+    return;
+  }
+  const double dt_s = double(s.t0_us - t_prev_us_) * 1e-6;
+  if (d.status != ScanStatus::kRegistered || s.in_transition || s.prior_led ||
+      s.submap->scans <= c.young_submap_scans || dt_s <= 0)
+    return;
+  const Eigen::Vector2d error_m_s =
+      (s.T_est.translation() - s.T_pred.translation()).head<2>() / dt_s;
+  const double since_s = double(s.t0_us - prior_checked_us_) * 1e-6;
+  const double a =
+      prior_checked_ ? std::clamp(since_s / std::max(c.young_submap_check_s, 1e-3), 0.0, 1.0) : 1.0;
+  prior_error_mean_m_s_ = (1 - a) * prior_error_mean_m_s_ + a * error_m_s;
+  prior_checked_us_ = s.t0_us;
+  prior_checked_ = true;
+  d.prior_error_m_s = prior_error_mean_m_s_.norm();
 }
 
 // Point-to-point ICP (Sec. III) in the submap plane from the prior. With translational deskew
@@ -827,9 +864,12 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
   }
   // A submap just started (SubmapConfig::young_submap_scans, experimental): the translation leans
   // on the prior, unless that prior may still be off.
-  if (s.submap->scans <= cfg_.submaps.young_submap_scans && prior_settled(s))
+  if (s.submap->scans <= cfg_.submaps.young_submap_scans && prior_settled(s) && prior_trusted()) {
     icp_cfg.prior_sigma_m =
         std::min(icp_cfg.prior_sigma_m, cfg_.submaps.young_submap_prior_sigma_m);
+    s.prior_led = true;
+    d.young_submap_prior = true;
+  }
   for (int pass = 0; pass < passes; ++pass) {
     if (pass > 0) {
       const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
@@ -998,6 +1038,7 @@ Eigen::Vector3d Odometry::imu_in_radar() const {
 // Velocity for the next prior and submap management (Sec. III): the deskewed scan is merged
 // into the matched submap, or starts a new one beyond r_submap or theta_tilt.
 void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
+  check_prior(s, d);
   if (have_pose_) {
     const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
     const bool registered =

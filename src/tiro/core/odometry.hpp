@@ -369,6 +369,10 @@ struct ScanDiagnostics {
   double along_track_accel_m_s2 = 0;
   /// Tilt the tilt aid turned out of the attitude after this scan (imu.tilt_aid_window_s), deg.
   double tilt_aid_deg = 0;
+  /// Running mean of registered minus predicted velocity, horizontal, after a scan that checks
+  /// the prior (SubmapConfig::young_submap_check_s), m/s; 0 when the scan does not check it.
+  double prior_error_m_s = 0;
+  bool young_submap_prior = false;  ///< the translation leaned on the prior (young submap)
   int matched_submap = -1, inserted_submap = -1, submaps = 0;
   double ms_features = 0, ms_deskew = 0, ms_lookup = 0, ms_filter = 0, ms_icp = 0, ms_update = 0,
          ms_total = 0;
@@ -416,12 +420,16 @@ class Odometry : public OdometryMethod {
     /// transition only), m/s.
     Eigen::Vector3d imu_dv = Eigen::Vector3d::Zero();
     bool in_transition = false;  ///< the tilt is changing fast (imu.transition_tilt_deg)
+    /// The translation leaned on the prior: a submap just started (young_submap_scans).
+    bool prior_led = false;
   };
   // The paper's steps (Sec. III, Fig. 2), in its order; add_scan calls them one after another.
   void enter_transition(ScanState& s);
   void predict(ScanState& s) const;
   void deskew(ScanState& s, const Eigen::Vector3d& velocity_world_m_s) const;
   bool prior_settled(const ScanState& s) const;
+  bool prior_trusted() const;
+  void check_prior(const ScanState& s, ScanDiagnostics& d);
   Eigen::Vector3d predicted_radar_velocity(const ScanState& s) const;
   void after_tilt_reset(ScanState& s);
   void find_submap(ScanState& s, ScanDiagnostics& d);
@@ -516,6 +524,11 @@ class Odometry : public OdometryMethod {
   std::vector<ImuSample> rest_block_;
   // Estimator state
   bool have_pose_ = false;
+  /// Running mean of how far the registrations land from the prior, as a velocity (horizontal,
+  /// world), and when it was last updated (SubmapConfig::young_submap_check_s).
+  Eigen::Vector2d prior_error_mean_m_s_ = Eigen::Vector2d::Zero();
+  std::int64_t prior_checked_us_ = 0;
+  bool prior_checked_ = false;
   Eigen::Isometry3d T_world_radar_ = Eigen::Isometry3d::Identity();
   std::int64_t t_prev_us_ = 0;
   /// Velocity for the prior and the filter, of the point velocity_point_in_radar_.

@@ -59,20 +59,32 @@ struct SubmapConfig {
   /// quarry winter s3 and 10.5 % on the independent quarry winter s1 (the prior, carried by the
   /// accelerometer: 0.6 and 2.2 %); in the independent ditch s2 the prior was the worse one
   /// (+9.0 % against +2.7 %). With 1, over 36 sessions of both worlds the KITTI 2-D median
-  /// improves on every kind but the ditch (0.62 -> 0.70 %), 28 of 36 sessions (docs/benchmark.md,
-  /// session 26). Why it is off: it leans on the velocity prior, which an IMU gap throws off;
-  /// over the tilt aid's gap test the displacement error goes 2.22 -> 5.11 m
-  /// (VelocityFilter.TheTiltAidKeepsItFromRunningAwayAfterAnImuGap), and the reliability runs
-  /// with a gap or a moving start no longer gain what the clean run gains (clean 1.35 -> 0.74 %,
-  /// 2 s gap 1.44 -> 1.66 %, moving start 1.76 -> 1.76 %), so their bounds relative to the clean
-  /// run fail. Not applied while the gyro bias is unknown, over a gap, and for
-  /// imu.tilt_aid_window_s after a gap or its recovery. The gyro-prior and radar-only baselines
-  /// were not measured with it (it is tiro's, not theirs). Default 0; 1 = on.
+  /// improves on every kind but the ditch (0.62 -> 0.73 %), 24 of 36 sessions (docs/benchmark.md,
+  /// sessions 26 and 27). Not applied while the gyro bias is unknown, over an IMU gap, while the
+  /// attitude recovers from one, and while the registrations disagree with the prior
+  /// (young_submap_check_s). Why it is off: the reliability runs' relative bounds fail. Their
+  /// clean run gains (1.35 -> 0.74 %) and the runs with a gap at the ramp's foot or a moving start
+  /// do not (0.35 -> 1.71 %, 1.76 -> 1.76 %). The gap's outcome turns on the one registration
+  /// after the tilt reset, and it flips between about 0.35 and 2 % when the gap moves by 0.1 s,
+  /// with the option on or off. The gyro-prior and radar-only baselines were not measured with
+  /// it (it is tiro's, not theirs). Default 0; 1 = on.
   int young_submap_scans = 0;
   /// Translation prior sigma of those registrations, m per scan. Default 0.015, the tightest of
   /// 0.015 / 0.03 / 0.05 tried on the 36 sessions, which gained the most on the quarries
   /// (session 26); 0.005-0.1 are sensible.
   double young_submap_prior_sigma_m = 0.015;
+  /// The prior is leaned on only while the registrations against grown submaps agree with it:
+  /// the running mean, with this time constant, of their registered minus predicted position
+  /// over the interval (a velocity) lies within young_submap_max_prior_error_m_s. s; default 1
+  /// (4 sweeps at FoMo's 4 Hz), 0.5-4 sensible; 0 turns the check off. Why: after an IMU gap the
+  /// velocity can run off for many seconds (the test YoungSubmaps.AreNotLeanedOn...: 4.50 m
+  /// displacement error with the check, 6.04 m without). The 10 s exclusion after each gap that
+  /// it replaces lost on the reliability run's gap at 40 s (1.68 % against 0.93 %).
+  double young_submap_check_s = 1.0;
+  /// That bound, m/s. Default 0.4: a velocity that ran off after a gap misses by 0.7-1.4 m/s,
+  /// steady driving 0.02-0.06 m/s (median; 90th percentile 0.06-0.3). 0.2 kept the ditch's
+  /// median (0.64 %) but lost half the quarries' gain (36 sessions, docs/benchmark.md session 27).
+  double young_submap_max_prior_error_m_s = 0.4;
 };
 
 struct Submap {

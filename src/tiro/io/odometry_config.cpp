@@ -137,6 +137,9 @@ void validate(const OdometryConfig& c) {
   req(c.submaps.max_submaps >= 1, "submaps.max_submaps must be >= 1");
   req(c.submaps.young_submap_scans >= 0, "submaps.young_submap_scans must be >= 0");
   req(c.submaps.young_submap_prior_sigma_m > 0, "submaps.young_submap_prior_sigma_m must be > 0");
+  req(c.submaps.young_submap_check_s >= 0, "submaps.young_submap_check_s must be >= 0");
+  req(c.submaps.young_submap_max_prior_error_m_s > 0,
+      "submaps.young_submap_max_prior_error_m_s must be > 0");
   req(c.submaps.fallback_radius_m >= c.submaps.r_submap_m,
       "submaps.fallback_radius_m must be >= submaps.r_submap_m");
   req(c.deskew.translation_passes >= 1 && c.deskew.translation_passes <= 5,

@@ -86,6 +86,8 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("sticky", c.submaps.sticky);
     s.field("young_submap_scans", c.submaps.young_submap_scans);
     s.field("young_submap_prior_sigma_m", c.submaps.young_submap_prior_sigma_m);
+    s.field("young_submap_check_s", c.submaps.young_submap_check_s);
+    s.field("young_submap_max_prior_error_m_s", c.submaps.young_submap_max_prior_error_m_s);
     s.field("fallback_prior_translation", c.submaps.fallback_prior_translation);
     s.field_enum("on_no_submap", c.on_no_submap,
                  EnumNames<NoSubmapPolicy>{
