@@ -272,6 +272,12 @@ TEST(Reliability, ConfigKeysValuesAndRangesAreCheckedWithFileAndKeyPath) {
   msg = load_error("submaps:\n  young_submap_scans: -1\n");
   EXPECT_NE(msg.find("submaps.young_submap_scans must be >= 0"), std::string::npos) << msg;
   EXPECT_EQ(load_error("submaps:\n  young_submap_scans: 1\n"), "");
+  msg = load_error("submaps:\n  young_submap_check_s: -1\n");
+  EXPECT_NE(msg.find("submaps.young_submap_check_s must be >= 0"), std::string::npos) << msg;
+  msg = load_error("submaps:\n  young_submap_max_prior_error_m_s: 0\n");
+  EXPECT_NE(msg.find("submaps.young_submap_max_prior_error_m_s must be > 0"), std::string::npos)
+      << msg;
+  EXPECT_EQ(load_error("submaps:\n  young_submap_check_s: 0\n"), "");
 }
 
 TEST(Reliability, BadCommandLineNumbersAreRejectedAtParseTime) {
