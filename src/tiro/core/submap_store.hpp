@@ -79,7 +79,7 @@ struct SubmapConfig {
   /// (4 sweeps at FoMo's 4 Hz), 0.5-4 sensible; 0 turns the check off. Why: after an IMU gap the
   /// velocity can run off for many seconds (the test YoungSubmaps.AreNotLeanedOn...: 4.50 m
   /// displacement error with the check, 6.04 m without). The 10 s exclusion after each gap that
-  /// it replaces lost on the reliability run's gap at 40 s (1.68 % against 0.93 %).
+  /// it replaces lost on the reliability run's gap at 40 s (1.66 % against 0.93 %).
   double young_submap_check_s = 1.0;
   /// That bound, m/s. Default 0.4: a velocity that ran off after a gap misses by 0.7-1.4 m/s,
   /// steady driving 0.02-0.06 m/s (median; 90th percentile 0.06-0.3). 0.2 kept the ditch's
