@@ -802,7 +802,11 @@ TEST(YoungSubmaps, AreNotLeanedOnWhileTheRegistrationsDisagreeWithThePrior) {
   // checked option beats off at five of six (docs/benchmark.md, session 27).
   const sim::Simulator sim(quarry_seed3_first_120s());
   const std::int64_t t_start_us = sim.imu().front().t_us;
-  const auto displacement_error_m = [&](double check_s) {
+  struct Outcome {
+    double error_m;
+    int leaned_after_gap;
+  };
+  const auto run_with_check = [&](double check_s) {
     OdometryConfig cfg;
     cfg.submaps.young_submap_scans = 1;
     cfg.submaps.young_submap_check_s = check_s;
@@ -812,14 +816,18 @@ TEST(YoungSubmaps, AreNotLeanedOnWhileTheRegistrationsDisagreeWithThePrior) {
           leaned_after_gap +=
               r.diag.young_submap_prior && r.pose.t_s * 1e6 < double(t_start_us) + 75e6;
         });
-    std::printf("check %.1f s: %d scans leaned on the prior within 16 s after the gap\n", check_s,
-                leaned_after_gap);
-    return error_m;
+    return Outcome{error_m, leaned_after_gap};
   };
-  const double checked_m = displacement_error_m(1.0), unchecked_m = displacement_error_m(0);
-  std::printf("displacement error 55-120 s with young_submap_scans 1: %.2f m checked, %.2f m not\n",
-              checked_m, unchecked_m);
-  EXPECT_LT(checked_m, 0.8 * unchecked_m);
+  const Outcome checked = run_with_check(1.0), unchecked = run_with_check(0);
+  std::printf(
+      "displacement error 55-120 s with young_submap_scans 1: %.2f m checked, %.2f m not; "
+      "scans leaned on the prior within 16 s after the gap: %d checked, %d not\n",
+      checked.error_m, unchecked.error_m, checked.leaned_after_gap, unchecked.leaned_after_gap);
+  // The mechanism: while the prior is off, the check keeps the option from acting at all.
+  EXPECT_EQ(checked.leaned_after_gap, 0);
+  EXPECT_GT(unchecked.leaned_after_gap, 0);
+  // And what it is for.
+  EXPECT_LT(checked.error_m, 0.8 * unchecked.error_m);
 }
 
 TEST(Attitude, FollowsTheTruthOverARampWithTheDefaultGain) {

@@ -819,7 +819,7 @@ void Odometry::check_prior(const ScanState& s, ScanDiagnostics& d) {
     return;
   }
   const double dt_s = double(s.t0_us - t_prev_us_) * 1e-6;
-  if (d.status != ScanStatus::kRegistered || s.in_transition || s.prior_led ||
+  if (d.status != ScanStatus::kRegistered || s.in_transition || d.young_submap_prior ||
       s.submap->scans <= c.young_submap_scans || dt_s <= 0)
     return;
   const Eigen::Vector2d error_m_s =
@@ -867,7 +867,6 @@ void Odometry::register_scan(ScanState& s, ScanDiagnostics& d) const {
   if (s.submap->scans <= cfg_.submaps.young_submap_scans && prior_settled(s) && prior_trusted()) {
     icp_cfg.prior_sigma_m =
         std::min(icp_cfg.prior_sigma_m, cfg_.submaps.young_submap_prior_sigma_m);
-    s.prior_led = true;
     d.young_submap_prior = true;
   }
   for (int pass = 0; pass < passes; ++pass) {

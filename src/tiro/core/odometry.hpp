@@ -420,8 +420,6 @@ class Odometry : public OdometryMethod {
     /// transition only), m/s.
     Eigen::Vector3d imu_dv = Eigen::Vector3d::Zero();
     bool in_transition = false;  ///< the tilt is changing fast (imu.transition_tilt_deg)
-    /// The translation leaned on the prior: a submap just started (young_submap_scans).
-    bool prior_led = false;
   };
   // The paper's steps (Sec. III, Fig. 2), in its order; add_scan calls them one after another.
   void enter_transition(ScanState& s);
