@@ -4,6 +4,7 @@
 # tau_tilt, k_nn. Meanings, ranges and reasons: src/tiro/core/*.hpp.
 imu:
   orientation_source: madgwick     # madgwick | gyro_z (RT&R-style) | none (radar only)
+  time_offset_ms: 0                # ms, IMU stamp minus radar stamp for one instant (tiro imu-offset SESSION estimates it)
   static_window_s: 10              # gyro bias = mean gyro over this initial window
   madgwick_beta: 0.002             # rad/s; not given by the paper (see ImuConfig)
   recovery_tilt_deg: 3             # deg, after an IMU gap: reset the tilt if the accelerometer disagrees by more

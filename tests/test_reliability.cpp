@@ -58,6 +58,7 @@ class FaultySource : public io::SequenceSource {
   }
   std::vector<ImuSample> imu() const override {
     auto all = sim_.imu();
+    for (auto& s : all) s.t_us += imu_late_us;
     if (!keep_imu) return all;
     std::vector<ImuSample> kept;
     for (const auto& s : all)
@@ -71,6 +72,7 @@ class FaultySource : public io::SequenceSource {
   std::function<std::size_t(std::size_t)> replace_scan;  ///< which scan to deliver instead
   std::function<bool(std::int64_t)> keep_imu;            ///< IMU samples to keep
   std::size_t first_scan = 0;                            ///< scans before it are left out
+  std::int64_t imu_late_us = 0;  ///< added to every IMU stamp (an IMU clock running late)
 
  private:
   const sim::Simulator& sim_;
@@ -532,4 +534,34 @@ TEST(Reliability, SessionThatStartsWhileMovingIsDetectedAndDoesNotDiverge) {
   std::printf("KITTI t_err 2-D: clean %.2f %% (from 12 s on: %.2f %%), moving start %.2f %%\n",
               t_err_2d(clean), clean_same_stretch, t_err_2d(moving));
   EXPECT_LE(t_err_2d(moving), 1.5 * clean_same_stretch);
+}
+
+TEST(ImuTimeOffset, AKnownOffsetGivesTheTrajectoryOfSynchronisedClocks) {
+  // The IMU's stamps 60 ms late against the radar's (the independent world's --imu-offset-ms
+  // 60), over the winter quarry's static start and 26 deg descent. Told the offset, tiro must
+  // feed and use every sample as if the clocks agreed: the same trajectory to the last digit.
+  const auto trajectory = [](const std::string& name) {
+    std::ifstream f(test::temp_dir_path(name) / "trajectory.tum");
+    return std::string((std::istreambuf_iterator<char>(f)), {});
+  };
+  FaultySource synchronised(quarry()), late(quarry());
+  late.imu_late_us = 60000;
+  const auto base = run(synchronised, "offset_sync");
+  const auto told = run(late, "offset_told", false, "imu: {time_offset_ms: 60}\n");
+  const auto untold = run(late, "offset_untold");
+  ASSERT_TRUE(base.error.empty() && told.error.empty() && untold.error.empty());
+  const std::string a = trajectory("offset_sync");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_EQ(a, trajectory("offset_told"));
+  // And the offset matters: untold, the attitude and the deskew run 60 ms behind.
+  EXPECT_NE(a, trajectory("offset_untold"));
+  std::printf("KITTI 2-D: %.3f %% synchronised, %.3f %% told, %.3f %% untold\n", t_err_2d(base),
+              t_err_2d(told), t_err_2d(untold));
+}
+
+TEST(ImuTimeOffset, AnOffsetBeyondASecondIsRejectedByName) {
+  FaultySource src(quarry());
+  const auto msg =
+      test::error_of([&] { run(src, "offset_bad", false, "imu: {time_offset_ms: 1500}\n"); });
+  EXPECT_NE(msg.find("imu.time_offset_ms"), std::string::npos) << msg;
 }

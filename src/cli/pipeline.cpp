@@ -195,8 +195,10 @@ MethodRun::~MethodRun() {
 double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu, double decode_ms) {
   Impl& m = *impl_;
   OdometryMethod& odom = *m.method;
-  // Feed the IMU up to the end of this sweep (plus one sample for interpolation).
-  const std::int64_t end_us = scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.back();
+  // Feed the IMU up to the end of this sweep (plus one sample for interpolation), on the IMU's
+  // own clock (imu.time_offset_ms).
+  const std::int64_t end_us = (scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.back()) +
+                              odom.imu_time_offset_us();
   while (m.next_imu < imu.size() && imu[m.next_imu].t_us <= end_us) odom.add_imu(imu[m.next_imu++]);
   if (m.next_imu < imu.size()) odom.add_imu(imu[m.next_imu++]);
   const ScanResult r = odom.add_scan(scan);

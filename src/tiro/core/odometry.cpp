@@ -78,8 +78,14 @@ Odometry::Odometry(OdometryConfig cfg)
   up_imu_ = cfg_.T_base_imu.linear().transpose() * Eigen::Vector3d::UnitZ();
 }
 
-void Odometry::add_imu(const ImuSample& s) {
+std::int64_t Odometry::imu_time_offset_us() const {
+  return static_cast<std::int64_t>(std::llround(cfg_.imu.time_offset_ms * 1000.0));
+}
+
+void Odometry::add_imu(const ImuSample& sample) {
   if (cfg_.imu.source == OrientationSource::kNone) return;
+  ImuSample s = sample;
+  s.t_us -= imu_time_offset_us();  // onto the radar's clock (imu.time_offset_ms)
   if (imu_ready_) {
     integrate(s);
     return;

@@ -1,7 +1,7 @@
 // tiro::Odometry: the paper's tilt-aware radar-inertial odometry behind one entry point.
-// Feed IMU samples (up to at least the end of each sweep) and radar scans in time order; each
-// scan returns a 6-DoF pose of the vehicle body, stamped at the scan's earliest azimuth (the
-// instant the deskewed cloud describes).
+// Feed IMU samples (up to at least the end of each sweep, plus imu.time_offset_ms on the IMU's
+// clock) and radar scans in time order; each scan returns a 6-DoF pose of the vehicle body,
+// stamped at the scan's earliest azimuth (the instant the deskewed cloud describes).
 #pragma once
 
 #include <deque>
@@ -26,6 +26,15 @@ enum class OrientationSource {
 
 struct ImuConfig {
   OrientationSource source = OrientationSource::kMadgwick;
+  /// IMU stamp minus radar stamp for the same instant, ms: a sample stamped t was taken at
+  /// t - time_offset_ms (positive: the IMU's stamps are late, the convention of the independent
+  /// world's --imu-offset-ms). Every sample is moved back by it before use, so the IMU must be
+  /// fed up to the sweep's end plus this offset. Default 0 (FoMo's radar and IMU share one clock).
+  /// Measured without it (docs/benchmark.md, session 29): up to +-20 ms changes KITTI 2-D by at
+  /// most 0.02 points on both worlds; +100 ms costs the flat loops 0.1 point in 2-D and the
+  /// independent quarry and ditch 0.3 point in 3-D. `tiro imu-offset SESSION` estimates it.
+  /// -1000..1000.
+  double time_offset_ms = 0.0;
   /// Initial static window for the gyro bias and the initial roll/pitch, seconds. Default 10
   /// (paper). 0 disables bias estimation (start from the first sample's accelerometer).
   double static_window_s = 10.0;
@@ -388,6 +397,7 @@ class Odometry : public OdometryMethod {
   explicit Odometry(OdometryConfig cfg);
   void add_imu(const ImuSample& sample) override;
   ScanResult add_scan(const PolarScan& scan) override;
+  std::int64_t imu_time_offset_us() const override;
   const OdometryConfig& config() const { return cfg_; }
   /// Non-fatal conditions (e.g. a static window that moved). The library never prints.
   const std::vector<std::string>& warnings() const override { return warnings_; }

@@ -168,6 +168,7 @@ void validate(const OdometryConfig& c) {
   req(c.imu.max_static_radar_motion_m >= 0.05 && c.imu.max_static_radar_motion_m <= 5,
       "imu.max_static_radar_motion_m must be in 0.05..5");
   req(c.imu.max_gap_s > 0 && c.imu.max_gap_s <= 10, "imu.max_gap_s must be in (0, 10]");
+  req(std::abs(c.imu.time_offset_ms) <= 1000, "imu.time_offset_ms must be in -1000..1000");
   req(c.imu.gap_yaw_sigma_deg_per_s >= 0.01 && c.imu.gap_yaw_sigma_deg_per_s <= 30,
       "imu.gap_yaw_sigma_deg_per_s must be in 0.01..30");
   req(c.imu.gap_heading_translation_sigma_m >= 0.1 && c.imu.gap_heading_translation_sigma_m <= 10,

@@ -24,6 +24,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
                  EnumNames<OrientationSource>{{"madgwick", OrientationSource::kMadgwick},
                                               {"gyro_z", OrientationSource::kGyroZ},
                                               {"none", OrientationSource::kNone}});
+    s.field("time_offset_ms", c.imu.time_offset_ms);
     s.field("static_window_s", c.imu.static_window_s);
     s.field("madgwick_beta", c.imu.madgwick_beta);
     s.field("recovery_tilt_deg", c.imu.recovery_tilt_deg);
