@@ -83,13 +83,13 @@ target_link_libraries(tiro_sim PUBLIC tiro_core tiro_io)
 
 # The run driver (source -> method -> run folder, decode-ahead, skip policy), shared by the CLI
 # and the tests.
-add_library(tiro_run STATIC src/cli/pipeline.cpp src/cli/report_json.cpp)
+add_library(tiro_run STATIC src/cli/pipeline.cpp src/cli/report_json.cpp src/cli/imu_offset.cpp)
 target_include_directories(tiro_run PUBLIC src/cli)
 target_link_libraries(tiro_run PUBLIC tiro_core tiro_baselines tiro_io tiro_eval Threads::Threads)
 
 file(GLOB TIRO_CLI_SRC CONFIGURE_DEPENDS src/cli/*.cpp)
 list(REMOVE_ITEM TIRO_CLI_SRC ${CMAKE_SOURCE_DIR}/src/cli/pipeline.cpp
-     ${CMAKE_SOURCE_DIR}/src/cli/report_json.cpp)
+     ${CMAKE_SOURCE_DIR}/src/cli/report_json.cpp ${CMAKE_SOURCE_DIR}/src/cli/imu_offset.cpp)
 add_executable(tiro ${TIRO_CLI_SRC})
 target_link_libraries(tiro PRIVATE tiro_run tiro_core tiro_io tiro_eval tiro_sim CLI11::CLI11 Threads::Threads)
 target_compile_definitions(tiro PRIVATE TIRO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

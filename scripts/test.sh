@@ -18,7 +18,7 @@ if [ "$mode" = sanitize ]; then
     -DTIRO_SANITIZE=ON \
     -DTIRO_BUILD_BENCHMARKS=OFF >/dev/null
   cmake --build "$build" -j"$(nproc)"
-  long_tests="bench_quick|YawPrior.LetsTheMapHold|YoungSubmaps.LeanOnThePrior|Reliability.TwoSecondImuGap|Reliability.HeadingRegisteredAfterATiltReset|Reliability.UnreadableScan|Reliability.SessionThatStarts|EndToEnd.ShortQuarry|Datasets.BoreasSequence|Datasets.OxfordSequence"
+  long_tests="bench_quick|ImuOffsetEstimate.RecoversASimulated|ImuTimeOffset.AKnownOffset|YawPrior.LetsTheMapHold|YoungSubmaps.LeanOnThePrior|Reliability.TwoSecondImuGap|Reliability.HeadingRegisteredAfterATiltReset|Reliability.UnreadableScan|Reliability.SessionThatStarts|EndToEnd.ShortQuarry|Datasets.BoreasSequence|Datasets.OxfordSequence"
   exclude=(-E "$long_tests")
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

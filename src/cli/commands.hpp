@@ -13,5 +13,6 @@ Runner add_sim_command(CLI::App& app);
 Runner add_run_command(CLI::App& app);
 Runner add_demo_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
+Runner add_imu_offset_command(CLI::App& app);
 
 }  // namespace tiro::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   runners["run"] = tiro::cli::add_run_command(app);
   runners["demo"] = tiro::cli::add_demo_command(app);
   runners["bench"] = tiro::cli::add_bench_command(app);
+  runners["imu-offset"] = tiro::cli::add_imu_offset_command(app);
   CLI11_PARSE(app, argc, argv);
   try {
     for (auto* sub : app.get_subcommands()) return runners.at(sub->get_name())();

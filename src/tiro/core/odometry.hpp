@@ -30,9 +30,11 @@ struct ImuConfig {
   /// t - time_offset_ms (positive: the IMU's stamps are late, the convention of the independent
   /// world's --imu-offset-ms). Every sample is moved back by it before use, so the IMU must be
   /// fed up to the sweep's end plus this offset. Default 0 (FoMo's radar and IMU share one clock).
-  /// Measured without it (docs/benchmark.md, session 29): up to +-20 ms changes KITTI 2-D by at
-  /// most 0.02 points on both worlds; +100 ms costs the flat loops 0.1 point in 2-D and the
-  /// independent quarry and ditch 0.3 point in 3-D. `tiro imu-offset SESSION` estimates it.
+  /// Left uncorrected (docs/benchmark.md, session 29), +-20 ms moved KITTI 2-D of two flat loops
+  /// by at most 0.02 points, no more than the tilted runs move by chance; +100 ms cost the flat
+  /// loops 0.11-0.13 points in 2-D and the independent quarry and ditch 0.3 points in 3-D.
+  /// `tiro imu-offset SESSION` estimates it (within 13 ms in 9 of 10 cases on both worlds; it
+  /// flagged the 10th, a ditch that hardly turns).
   /// -1000..1000.
   double time_offset_ms = 0.0;
   /// Initial static window for the gyro bias and the initial roll/pitch, seconds. Default 10

@@ -31,7 +31,7 @@ std::vector<ImuSample> simulate_imu(const GroundTruth& gt, const Eigen::Isometry
   std::vector<ImuSample> out(m);
   for (std::size_t k = 0; k < m; ++k) {
     ImuSample& s = out[k];
-    s.t_us = t0_us + std::llround(gt.t_s[k] * 1e6);
+    s.t_us = t0_us + std::llround(gt.t_s[k] * 1e6) + std::llround(nc.time_offset_ms * 1e3);
     // Body rate over the interval ending at this sample (what a filter integrates up to t_k).
     if (k > 0) {
       const Eigen::AngleAxisd aa(R[k - 1].transpose() * R[k]);

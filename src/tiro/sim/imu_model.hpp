@@ -20,6 +20,9 @@ struct ImuNoiseConfig {
   /// Constant turn-on bias per run (std per axis). VN-100 class: ~0.1 deg/s gyro, ~20 mg accel.
   double gyro_turn_on_bias_std_rad_s = 0.002;
   double accel_turn_on_bias_std_m_s2 = 0.02;
+  /// Added to every stamp, ms: the IMU's clock running late against the radar's (the independent
+  /// world's --imu-offset-ms; tiro's imu.time_offset_ms undoes it). Default 0. -1000..1000.
+  double time_offset_ms = 0.0;
 };
 
 constexpr double kGravity_m_s2 = 9.80665;

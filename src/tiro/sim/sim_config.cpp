@@ -1,5 +1,6 @@
 #include "tiro/sim/sim_config.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace tiro::sim {
@@ -16,6 +17,8 @@ SimulatorConfig make_simulator_config(const std::string& scenario, const std::st
     io::load_yaml_config(yaml_path, c, [](SimulatorConfig& cc, io::YamlLoader& v) {
       visit_simulator_config(cc, v);
     });
+  if (!(std::abs(c.imu.time_offset_ms) <= 1000))
+    throw io::ConfigError(yaml_path + ": imu.time_offset_ms must be in -1000..1000");
   return c;
 }
 

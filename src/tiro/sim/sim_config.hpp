@@ -101,6 +101,7 @@ void visit_simulator_config(SimulatorConfig& c, V& v) {
     i.field("accel_random_walk", c.imu.accel_random_walk);
     i.field("gyro_turn_on_bias_std_rad_s", c.imu.gyro_turn_on_bias_std_rad_s);
     i.field("accel_turn_on_bias_std_m_s2", c.imu.accel_turn_on_bias_std_m_s2);
+    i.field("time_offset_ms", c.imu.time_offset_ms);
   });
   v.field("max_duration_s", c.max_duration_s);
   v.field("max_distance_m", c.max_distance_m);

@@ -1,0 +1,168 @@
+#include "imu_offset.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "pipeline.hpp"
+#include "tiro/io/error.hpp"
+#include "tiro/io/odometry_config.hpp"
+
+namespace tiro::cli {
+namespace {
+
+// The scans of a source up to a given time after its first one.
+class FirstSeconds : public io::SequenceSource {
+ public:
+  FirstSeconds(const io::SequenceSource& src, double seconds) : src_(src), n_(src.num_scans()) {
+    if (seconds <= 0 || n_ < 2) return;
+    const std::int64_t end_us = src.scan(0).t_us + static_cast<std::int64_t>(seconds * 1e6);
+    std::size_t lo = 0, hi = n_;  // scan stamps increase: bisect on them
+    while (hi - lo > 1) {
+      const std::size_t mid = (lo + hi) / 2;
+      (src.scan(mid).t_us <= end_us ? lo : hi) = mid;
+    }
+    n_ = lo + 1;
+  }
+  std::string name() const override { return src_.name(); }
+  std::size_t num_scans() const override { return n_; }
+  PolarScan scan(std::size_t i) const override { return src_.scan(i); }
+  std::vector<ImuSample> imu() const override { return src_.imu(); }
+  bool has_imu() const override { return src_.has_imu(); }
+  io::FrameTree calibration() const override { return src_.calibration(); }
+  std::optional<Trajectory> ground_truth() const override { return src_.ground_truth(); }
+
+ private:
+  const io::SequenceSource& src_;
+  std::size_t n_;
+};
+
+// rms of diagnostics.csv's heading_innovation_deg over the scans registered to a submap at
+// their own tilt (the fallback and the scans with no submap measure something else).
+ImuOffsetTrial read_trial(const std::string& diagnostics_csv, double offset_ms) {
+  std::ifstream f(diagnostics_csv);
+  if (!f) throw io::InputError(diagnostics_csv, "cannot read the trial's diagnostics");
+  std::string line;
+  std::getline(f, line);
+  const auto split = [](const std::string& row) {
+    std::vector<std::string> cells;
+    std::stringstream ss(row);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    return cells;
+  };
+  const std::vector<std::string> header = split(line);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw io::InputError(diagnostics_csv, "no column " + name);
+    return std::size_t(it - header.begin());
+  };
+  const std::size_t status = column("status"), innovation = column("heading_innovation_deg");
+  ImuOffsetTrial t;
+  t.offset_ms = offset_ms;
+  double sum = 0;
+  while (std::getline(f, line)) {
+    const std::vector<std::string> cells = split(line);
+    if (cells.size() <= std::max(status, innovation) || cells[status] != "registered") continue;
+    const double v = std::stod(cells[innovation]);
+    sum += v * v;
+    ++t.scans;
+  }
+  t.rms_innovation_deg = t.scans > 0 ? std::sqrt(sum / t.scans) : 0.0;
+  return t;
+}
+
+}  // namespace
+
+ImuOffsetResult fit_offset_minimum(std::vector<ImuOffsetTrial> trials, double step_ms) {
+  ImuOffsetResult r;
+  std::sort(trials.begin(), trials.end(),
+            [](const auto& a, const auto& b) { return a.offset_ms < b.offset_ms; });
+  r.trials = trials;
+  if (trials.size() < 3) {
+    r.failure = "fewer than 3 trial offsets";
+    return r;
+  }
+  const auto best = std::min_element(
+      trials.begin(), trials.end(),
+      [](const auto& a, const auto& b) { return a.rms_innovation_deg < b.rms_innovation_deg; });
+  if (best == trials.begin() || best + 1 == trials.end()) {
+    r.failure = "the smallest heading innovation is at the end of the searched offsets";
+    r.offset_ms = best->offset_ms;
+    return r;
+  }
+  // The mean squared innovation grows with the square of the offset's error: fit
+  // c0 + c1 x + c2 x^2 to the trials within one coarse step of the best.
+  std::vector<const ImuOffsetTrial*> near;
+  for (const auto& t : trials)
+    if (std::abs(t.offset_ms - best->offset_ms) <= step_ms + 1e-9) near.push_back(&t);
+  if (near.size() < 3) {
+    r.failure = "fewer than 3 trials within one step of the best";
+    r.offset_ms = best->offset_ms;
+    return r;
+  }
+  Eigen::MatrixXd A(near.size(), 3);
+  Eigen::VectorXd y(near.size());
+  for (std::size_t i = 0; i < near.size(); ++i) {
+    const double x = (near[i]->offset_ms - best->offset_ms) / step_ms;
+    A.row(i) << 1.0, x, x * x;
+    y(i) = near[i]->rms_innovation_deg * near[i]->rms_innovation_deg;
+  }
+  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(y);
+  if (!(c(2) > 0)) {
+    r.failure = "the heading innovation does not rise around its smallest value";
+    r.offset_ms = best->offset_ms;
+    return r;
+  }
+  const double vertex = std::clamp(-c(1) / (2 * c(2)), -1.0, 1.0);
+  r.offset_ms = best->offset_ms + vertex * step_ms;
+  const double at_min = c(0) + c(1) * vertex + c(2) * vertex * vertex;
+  const double one_step = at_min + c(2);  // the parabola one coarse step from its vertex
+  r.rise_pct = 100.0 * (std::sqrt(one_step / std::max(at_min, 1e-30)) - 1.0);
+  r.ok = true;
+  return r;
+}
+
+ImuOffsetResult estimate_imu_offset(const io::SequenceSource& src, const ImuOffsetOptions& opt,
+                                    const std::string& out_dir) {
+  if (!src.has_imu()) throw io::InputError(src.name(), "no IMU log, so no IMU time offset");
+  OdometryConfig base = io::odometry_preset("tiro");
+  if (!opt.config_path.empty()) io::load_odometry_config(opt.config_path, base);
+  const FirstSeconds part(src, opt.seconds);
+  std::filesystem::create_directories(out_dir);
+  std::vector<ImuOffsetTrial> trials;
+  const auto trial = [&](double offset_ms) {
+    for (const auto& t : trials)
+      if (std::abs(t.offset_ms - offset_ms) < 1e-6) return;
+    OdometryConfig c = base;
+    c.imu.time_offset_ms = offset_ms;
+    char name[64];
+    std::snprintf(name, sizeof name, "trial_%+.1fms", offset_ms);
+    const std::string dir = out_dir + "/" + name;
+    std::filesystem::create_directories(dir);
+    RunOptions ro;
+    ro.config_path = dir + "/trial.yaml";
+    std::ofstream(ro.config_path) << io::odometry_config_yaml(c);
+    ro.progress = ro.print_config = false;
+    const RunSummary s = run_pipeline(part, ro, dir);
+    if (!s.error.empty())
+      throw io::InputError(src.name(), "trial at " + std::string(name) + ": " + s.error);
+    trials.push_back(read_trial(dir + "/diagnostics.csv", offset_ms));
+  };
+  const int steps = static_cast<int>(std::floor(opt.max_offset_ms / opt.step_ms + 1e-9));
+  for (int i = -steps; i <= steps; ++i) trial(i * opt.step_ms);
+  // Refine at half the step on either side of the coarse minimum.
+  const auto coarse = std::min_element(
+      trials.begin(), trials.end(),
+      [](const auto& a, const auto& b) { return a.rms_innovation_deg < b.rms_innovation_deg; });
+  const double centre = coarse->offset_ms;
+  if (std::abs(centre) < opt.max_offset_ms - 1e-9) {
+    trial(centre - 0.5 * opt.step_ms);
+    trial(centre + 0.5 * opt.step_ms);
+  }
+  return fit_offset_minimum(trials, opt.step_ms);
+}
+
+}  // namespace tiro::cli

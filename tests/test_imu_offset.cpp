@@ -1,0 +1,100 @@
+// tiro imu-offset: the IMU-radar time offset from the heading innovations at trial offsets.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "imu_offset.hpp"
+#include "test_helpers.hpp"
+#include "tiro/io/error.hpp"
+#include "tiro/io/fomo_source.hpp"
+
+using namespace tiro;
+
+namespace {
+
+// Trials on a grid whose mean squared innovation is a parabola with its vertex at vertex_ms.
+std::vector<cli::ImuOffsetTrial> parabola_trials(double vertex_ms, const std::vector<double>& at) {
+  std::vector<cli::ImuOffsetTrial> t;
+  for (double x : at) {
+    const double d = (x - vertex_ms) / 50.0;
+    t.push_back({x, std::sqrt(0.012 * 0.012 + 1e-4 * d * d), 400});
+  }
+  return t;
+}
+
+}  // namespace
+
+TEST(ImuOffsetEstimate, FitFindsTheVertexBetweenTheTrials) {
+  const auto r =
+      cli::fit_offset_minimum(parabola_trials(37.0, {-100, -50, 0, 50, 100, 25, 75}), 50.0);
+  ASSERT_TRUE(r.ok) << r.failure;
+  EXPECT_NEAR(r.offset_ms, 37.0, 0.5);
+  // One step from the vertex the mean square is 1.44e-4 + 1e-4: the rms rises by 31 %.
+  EXPECT_NEAR(r.rise_pct, 100 * (std::sqrt(2.44 / 1.44) - 1), 0.5);
+  EXPECT_EQ(r.trials.front().offset_ms, -100);  // sorted
+}
+
+TEST(ImuOffsetEstimate, FitRefusesAMinimumAtTheEndOfTheRangeOrAFlatCost) {
+  const auto end = cli::fit_offset_minimum(parabola_trials(180.0, {-100, -50, 0, 50, 100}), 50.0);
+  EXPECT_FALSE(end.ok);
+  EXPECT_NE(end.failure.find("end of the searched offsets"), std::string::npos) << end.failure;
+  // A W: the best trial in the middle, but its neighbours above the outer two, so the fitted
+  // parabola opens downwards (noise, not an offset).
+  const std::vector<cli::ImuOffsetTrial> flat = {{-50, 0.0190, 400},
+                                                 {-25, 0.0201, 400},
+                                                 {0, 0.0185, 400},
+                                                 {25, 0.0201, 400},
+                                                 {50, 0.0190, 400}};
+  const auto w = cli::fit_offset_minimum(flat, 50.0);
+  EXPECT_FALSE(w.ok);
+  EXPECT_NE(w.failure.find("does not rise"), std::string::npos) << w.failure;
+}
+
+TEST(ImuOffsetEstimate, RecoversASimulatedImuClockRunningLate) {
+  // Red streets, the IMU's stamps 40 ms late (tiro sim's imu.time_offset_ms), written as a FoMo
+  // session and read back like a user's recording. The offsets tried: -100..100 ms in steps of
+  // 50, then 25 ms either side of the best.
+  const auto dir = test::temp_dir("imu_late");
+  const auto yaml = dir / "late.yaml";
+  std::ofstream(yaml) << "imu: {time_offset_ms: 40}\n";
+  const auto session = dir / "session";
+  ASSERT_EQ(test::run_tiro("sim --scenario red --season summer --seed 4 --duration 90 --quiet "
+                           "--config " +
+                           yaml.string() + " --out " + session.string())
+                .exit_code,
+            0);
+  const io::FomoSource src(session.string());
+  cli::ImuOffsetOptions opt;
+  opt.seconds = 0;
+  opt.max_offset_ms = 100;
+  opt.step_ms = 50;
+  const auto r = cli::estimate_imu_offset(src, opt, (dir / "trials").string());
+  for (const auto& t : r.trials)
+    std::printf("offset %+6.1f ms: rms heading innovation %.5f deg\n", t.offset_ms,
+                t.rms_innovation_deg);
+  ASSERT_TRUE(r.ok) << r.failure;
+  std::printf("estimated %+.1f ms (true +40), rise %.0f %%\n", r.offset_ms, r.rise_pct);
+  EXPECT_EQ(r.trials.size(), 7u);
+  // Measured on 10 cases of both worlds: within 13 ms of the truth wherever the innovation rose
+  // by 5 % or more one step away (docs/benchmark.md, session 29).
+  EXPECT_NEAR(r.offset_ms, 40.0, 15.0);
+  EXPECT_GT(r.rise_pct, 5.0);
+}
+
+TEST(ImuOffsetEstimate, ASourceWithoutAnImuIsRefusedByName) {
+  // A Boreas-layout sequence has no IMU log.
+  struct NoImu : io::SequenceSource {
+    std::string name() const override { return "radar-only-sequence"; }
+    std::size_t num_scans() const override { return 0; }
+    PolarScan scan(std::size_t) const override { return {}; }
+    std::vector<ImuSample> imu() const override { return {}; }
+    bool has_imu() const override { return false; }
+    io::FrameTree calibration() const override { return {}; }
+    std::optional<Trajectory> ground_truth() const override { return std::nullopt; }
+  } src;
+  const auto msg =
+      test::error_of([&] { cli::estimate_imu_offset(src, {}, test::temp_dir("no_imu").string()); });
+  EXPECT_NE(msg.find("radar-only-sequence"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("no IMU"), std::string::npos) << msg;
+}
