@@ -153,7 +153,8 @@ if(TIRO_BUILD_TESTS)
   endif()
   if(TIRO_BUILD_PYTHON)
     add_test(NAME python_pytest
-             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_SOURCE_DIR}/tests/python)
+             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                     --basetemp=${CMAKE_BINARY_DIR}/pytest_tmp ${CMAKE_SOURCE_DIR}/tests/python)
     set_tests_properties(python_pytest PROPERTIES TIMEOUT 900 ENVIRONMENT
       "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TIRO_BINARY=$<TARGET_FILE:tiro>;TIRO_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
   endif()

@@ -28,6 +28,14 @@ else
   build=build
   exclude=()
 fi
+# The tests write their sessions to the temporary directory, about 0.5 GB at once at most (two
+# tests in parallel); a CI machine has been seen with less than that free.
+tmp=${TMPDIR:-/tmp}
+free_mb=$(df -Pm "$tmp" | awk 'NR == 2 { print $4 }')
+if [ "${free_mb:-0}" -lt 1000 ]; then
+  echo "test.sh: warning: only ${free_mb} MB free in $tmp; the tests need about 500 MB there" \
+    "(TMPDIR=elsewhere moves them)" >&2
+fi
 log=$build/ctest.log
 set +e
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" "${exclude[@]}" 2>&1 | tee "$log"

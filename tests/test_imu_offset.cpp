@@ -7,7 +7,8 @@
 #include "imu_offset.hpp"
 #include "test_helpers.hpp"
 #include "tiro/io/error.hpp"
-#include "tiro/io/fomo_source.hpp"
+#include "tiro/sim/sim_config.hpp"
+#include "tiro/sim/simulator.hpp"
 
 using namespace tiro;
 
@@ -52,19 +53,16 @@ TEST(ImuOffsetEstimate, FitRefusesAMinimumAtTheEndOfTheRangeOrAFlatCost) {
 }
 
 TEST(ImuOffsetEstimate, RecoversASimulatedImuClockRunningLate) {
-  // Red streets, the IMU's stamps 40 ms late (tiro sim's imu.time_offset_ms), written as a FoMo
-  // session and read back like a user's recording. The offsets tried: -100..100 ms in steps of
-  // 50, then 25 ms either side of the best.
+  // Red streets, the IMU's stamps 40 ms late (the scenario YAML's imu.time_offset_ms, as `tiro
+  // imu-offset --sim red --sim-config` reads it), streamed: 90 s written as a FoMo folder would
+  // be 470 MB of PNG. The offsets tried: -100..100 ms in steps of 50, then 25 ms either side of
+  // the best.
   const auto dir = test::temp_dir("imu_late");
   const auto yaml = dir / "late.yaml";
   std::ofstream(yaml) << "imu: {time_offset_ms: 40}\n";
-  const auto session = dir / "session";
-  ASSERT_EQ(test::run_tiro("sim --scenario red --season summer --seed 4 --duration 90 --quiet "
-                           "--config " +
-                           yaml.string() + " --out " + session.string())
-                .exit_code,
-            0);
-  const io::FomoSource src(session.string());
+  auto cfg = sim::make_simulator_config("red", "summer", 4, yaml.string());
+  cfg.max_duration_s = 90;
+  const sim::Simulator src(cfg);
   cli::ImuOffsetOptions opt;
   opt.seconds = 0;
   opt.max_offset_ms = 100;

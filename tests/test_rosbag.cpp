@@ -95,25 +95,35 @@ TEST(Rosbag, SimulatedSessionStreamedAsFolderAndAsMcapGivesBitIdenticalTrajector
   const auto sim = short_sim(14);
   const auto dir = test::temp_dir("bag_identical");
   sim.write_session((dir / "folder").string());
-  io::write_mcap_session(sim, (dir / "zstd.mcap").string(), io::McapWriter::Compression::kZstd);
-  io::write_mcap_session(sim, (dir / "lz4.mcap").string(), io::McapWriter::Compression::kLz4);
-  io::write_mcap_session(sim, (dir / "none.mcap").string(), io::McapWriter::Compression::kNone);
   const std::string folder = trajectory_of(io::FomoSource((dir / "folder").string()), dir / "r0");
   ASSERT_GT(std::count(folder.begin(), folder.end(), '\n'), 50);
   // Streamed from the simulator (`tiro run --sim`): the same numbers as its files.
   EXPECT_EQ(trajectory_of(sim, dir / "r_stream"), folder);
-  for (const char* bag : {"zstd.mcap", "lz4.mcap", "none.mcap"}) {
-    const io::RosbagSource src((dir / bag).string());
-    EXPECT_EQ(src.num_scans(), sim.num_scans()) << bag;
-    EXPECT_EQ(src.imu().size(), sim.imu().size()) << bag;
-    EXPECT_EQ(trajectory_of(src, dir / (std::string("r_") + bag)), folder) << bag;
+  // One bag at a time, removed once read: uncompressed, 14 s of scans are 145 MB, and CI
+  // machines have been seen with little disk.
+  const std::pair<const char*, io::McapWriter::Compression> bags[] = {
+      {"zstd.mcap", io::McapWriter::Compression::kZstd},
+      {"lz4.mcap", io::McapWriter::Compression::kLz4},
+      {"none.mcap", io::McapWriter::Compression::kNone}};
+  for (const auto& [name, compression] : bags) {
+    const auto bag = dir / name;
+    io::write_mcap_session(sim, bag.string(), compression);
+    {
+      const io::RosbagSource src(bag.string());
+      EXPECT_EQ(src.num_scans(), sim.num_scans()) << name;
+      EXPECT_EQ(src.imu().size(), sim.imu().size()) << name;
+      EXPECT_EQ(trajectory_of(src, dir / (std::string("r_") + name)), folder) << name;
+    }
+    if (compression == io::McapWriter::Compression::kZstd) {
+      // Ground truth rides beside the bag, so the CLI scores a bag like a folder.
+      const auto r =
+          test::run_tiro("run " + bag.string() + " --quiet --out " + (dir / "cli").string());
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      EXPECT_TRUE(test::read_json(dir / "cli" / "summary.json").contains("ape_rmse_m"));
+      EXPECT_EQ(slurp(dir / "cli" / "trajectory.tum"), folder);
+    }
+    std::filesystem::remove(bag);
   }
-  // Ground truth rides beside the bag, so the CLI scores a bag like a folder.
-  const auto r = test::run_tiro("run " + (dir / "zstd.mcap").string() + " --quiet --out " +
-                                (dir / "cli").string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(test::read_json(dir / "cli" / "summary.json").contains("ape_rmse_m"));
-  EXPECT_EQ(slurp(dir / "cli" / "trajectory.tum"), folder);
 }
 
 TEST(Rosbag, SummaryAndLinearScanFindTheSameMessages) {

@@ -2,6 +2,7 @@
 python_pytest; needs build/python on PYTHONPATH and TIRO_BINARY, both set by ctest)."""
 import json
 import os
+import shutil
 import subprocess
 
 import numpy as np
@@ -17,7 +18,8 @@ def session(tmp_path_factory):
     out = tmp_path_factory.mktemp("py") / "session"
     subprocess.run([BINARY, "sim", "--scenario", "quarry", "--season", "winter", "--seed", "2",
                     "--duration", "25", "--quiet", "--out", str(out)], check=True)
-    return out
+    yield out
+    shutil.rmtree(out)  # 135 MB of PNG; pytest would keep it on disk for three runs
 
 
 def run_in_python(path, method="tiro"):
