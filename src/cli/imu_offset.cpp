@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "pipeline.hpp"
 #include "tiro/io/error.hpp"
@@ -40,40 +39,6 @@ class FirstSeconds : public io::SequenceSource {
   const io::SequenceSource& src_;
   std::size_t n_;
 };
-
-// rms of diagnostics.csv's heading_innovation_deg over the scans registered to a submap at
-// their own tilt (the fallback and the scans with no submap measure something else).
-ImuOffsetTrial read_trial(const std::string& diagnostics_csv, double offset_ms) {
-  std::ifstream f(diagnostics_csv);
-  if (!f) throw io::InputError(diagnostics_csv, "cannot read the trial's diagnostics");
-  std::string line;
-  std::getline(f, line);
-  const auto split = [](const std::string& row) {
-    std::vector<std::string> cells;
-    std::stringstream ss(row);
-    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
-    return cells;
-  };
-  const std::vector<std::string> header = split(line);
-  const auto column = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw io::InputError(diagnostics_csv, "no column " + name);
-    return std::size_t(it - header.begin());
-  };
-  const std::size_t status = column("status"), innovation = column("heading_innovation_deg");
-  ImuOffsetTrial t;
-  t.offset_ms = offset_ms;
-  double sum = 0;
-  while (std::getline(f, line)) {
-    const std::vector<std::string> cells = split(line);
-    if (cells.size() <= std::max(status, innovation) || cells[status] != "registered") continue;
-    const double v = std::stod(cells[innovation]);
-    sum += v * v;
-    ++t.scans;
-  }
-  t.rms_innovation_deg = t.scans > 0 ? std::sqrt(sum / t.scans) : 0.0;
-  return t;
-}
 
 }  // namespace
 
@@ -150,7 +115,9 @@ ImuOffsetResult estimate_imu_offset(const io::SequenceSource& src, const ImuOffs
     const RunSummary s = run_pipeline(part, ro, dir);
     if (!s.error.empty())
       throw io::InputError(src.name(), "trial at " + std::string(name) + ": " + s.error);
-    trials.push_back(read_trial(dir + "/diagnostics.csv", offset_ms));
+    // The scans registered to a submap at their own tilt: the fallback and the scans with no
+    // submap measure something else.
+    trials.push_back({offset_ms, s.rms_heading_innovation_deg, s.innovation_scans});
   };
   const int steps = static_cast<int>(std::floor(opt.max_offset_ms / opt.step_ms + 1e-9));
   for (int i = -steps; i <= steps; ++i) trial(i * opt.step_ms);

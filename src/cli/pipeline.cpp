@@ -137,6 +137,7 @@ struct MethodRun::Impl {
   std::FILE* diag = nullptr;
   Trajectory est;
   std::vector<double> proc_ms, decode_ms;
+  double innovation_sq_sum_deg2 = 0;  ///< over the registered scans (rms_heading_innovation_deg)
   std::size_t next_imu = 0;
   std::vector<std::string> skip_reasons;
   std::vector<std::string> notes;            ///< warnings from before the run (a method fallback)
@@ -214,6 +215,10 @@ double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
   }
   m.sum.registration_failures += d.status == ScanStatus::kRegistrationFailed;
   m.sum.no_submap += d.status == ScanStatus::kNoSubmap;
+  if (d.status == ScanStatus::kRegistered) {
+    m.innovation_sq_sum_deg2 += d.heading_innovation_deg * d.heading_innovation_deg;
+    ++m.sum.innovation_scans;
+  }
   std::fprintf(
       m.diag,
       "%d,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.5f,"
@@ -256,6 +261,8 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
     sum.warnings.push_back(std::to_string(sum.skipped_scans - int(m.skip_reasons.size())) +
                            " more scans skipped");
   sum.median_ms_per_scan = percentile(m.proc_ms, 0.5);
+  if (sum.innovation_scans > 0)
+    sum.rms_heading_innovation_deg = std::sqrt(m.innovation_sq_sum_deg2 / sum.innovation_scans);
   sum.p99_ms_per_scan = percentile(m.proc_ms, 0.99);
   sum.decode_ms_median = percentile(m.decode_ms, 0.5);
   sum.peak_rss_mb = peak_rss_mb();
@@ -331,6 +338,8 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
   j["p99_ms_per_scan"] = sum.p99_ms_per_scan;
   j["decode_ms_median"] = sum.decode_ms_median;
   j["peak_rss_mb"] = sum.peak_rss_mb;
+  j["rms_heading_innovation_deg"] = sum.rms_heading_innovation_deg;
+  j["innovation_scans"] = sum.innovation_scans;
   j["warnings"] = sum.warnings;
   if (!sum.error.empty()) j["error"] = sum.error;
   if (sum.eval3d) {

@@ -20,6 +20,11 @@ struct RunSummary {
   double median_ms_per_scan = 0, p99_ms_per_scan = 0, decode_ms_median = 0, peak_rss_mb = 0;
   double wall_ms_per_scan = 0;  ///< end to end: decoding, estimation and output, per scan fed
   int threads = 1;
+  /// rms of the heading innovation (what the registration alone says against the gyro's turn)
+  /// over the innovation_scans registered to a submap; 0 for methods without an IMU. It grows
+  /// with a wrong imu.time_offset_ms (tiro imu-offset minimises it) or a bad gyro.
+  double rms_heading_innovation_deg = 0;
+  int innovation_scans = 0;
   std::optional<eval::EvalResult> eval3d, eval2d;
   std::string error;  ///< set when the run stopped (bad input, or a fault naming the scan)
   std::vector<std::string> warnings;

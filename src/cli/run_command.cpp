@@ -3,47 +3,22 @@
 #include "commands.hpp"
 #include "figures.hpp"
 #include "pipeline.hpp"
-#include "tiro/io/error.hpp"
-#include "tiro/io/odometry_config.hpp"
-#include "tiro/io/open_sequence.hpp"
-#include "tiro/sim/sim_config.hpp"
+#include "sequence_options.hpp"
 
 namespace tiro::cli {
 
 Runner add_run_command(CLI::App& app) {
   struct Args {
-    std::string session, sim, season = "winter", config, sim_config, out, method = "tiro";
-    std::string format = "auto", calib;
-    io::BagTopics topics;
-    std::uint64_t seed = 1;
+    SequenceArgs seq;
+    std::string config, out, method = "tiro";
     double duration = 0;
     bool quiet = false, strict = false, no_report = false;
     int threads = 2;
   };
   auto a = std::make_shared<Args>();
   auto* cmd = app.add_subcommand(
-      "run", "Run odometry on a FoMo session folder or on the simulator (streamed)");
-  cmd->add_option("session", a->session,
-                  "recorded sequence: a FoMo session folder (navtech/, vectornav.csv, calib/), a "
-                  "Boreas or Oxford sequence folder (radar/), a ROS 2 bag (.mcap, .db3) or a "
-                  "rosbag2 folder (metadata.yaml)");
-  cmd->add_option("--format", a->format, "layout of SESSION; auto detects it and prints it")
-      ->check(CLI::IsMember({"auto", "fomo", "boreas", "oxford", "rosbag"}));
-  cmd->add_option("--radar-topic", a->topics.radar,
-                  "ROS 2 bags: navtech_msgs/msg/RadarBScanMsg topic (default: FoMo's "
-                  "/radar/b_scan_msg, else /navtech/b_scan_msg)");
-  cmd->add_option("--imu-topic", a->topics.imu,
-                  "ROS 2 bags: sensor_msgs/msg/Imu topic (default: FoMo's /vn100/data_raw, else "
-                  "/vectornav/data_raw, else /imu/data; none found: radar-only)");
-  cmd->add_option("--calib", a->calib,
-                  "ROS 2 bags: extrinsics from this transforms.json instead of /tf_static")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--sim", a->sim, "stream a simulated scenario instead: red | orange | quarry")
-      ->check(CLI::IsMember({"red", "orange", "quarry"}));
-  cmd->add_option("--season", a->season, "simulated season")
-      ->check(CLI::IsMember({"summer", "fall", "winter", "spring"}));
-  cmd->add_option("--seed", a->seed, "simulator seed")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--sim-config", a->sim_config, "scenario YAML for --sim");
+      "run", "Run odometry on a recorded sequence or on the simulator (streamed)");
+  add_sequence_options(*cmd, a->seq);
   cmd->add_option("--duration", a->duration, "simulate only the first N seconds (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--config", a->config, "odometry YAML on top of the method's defaults");
@@ -64,10 +39,6 @@ Runner add_run_command(CLI::App& app) {
                 "skip report.md and its figures (trajectory.png with the scan statuses, "
                 "side_view.png, attitude.png; drawn by matplotlib)");
   return [a]() {
-    if (a->session.empty() == a->sim.empty()) {
-      std::fprintf(stderr, "tiro run: give either a session folder or --sim SCENARIO\n");
-      return 2;
-    }
     RunOptions opt;
     opt.method = a->method;
     opt.config_path = a->config;
@@ -75,23 +46,8 @@ Runner add_run_command(CLI::App& app) {
     opt.print_config = !a->quiet;
     opt.threads = a->threads;
     opt.strict = a->strict;
-    RunSummary s;
-    if (!a->sim.empty()) {
-      auto cfg = sim::make_simulator_config(a->sim, a->season, a->seed, a->sim_config);
-      if (a->duration > 0) cfg.max_duration_s = a->duration;
-      sim::Simulator simulator(cfg);
-      s = run_pipeline(simulator, opt, a->out);
-    } else {
-      io::SequenceFormat format = io::parse_sequence_format(a->format);
-      if (format == io::SequenceFormat::kAuto) {
-        format = io::detect_sequence_format(a->session);
-        if (!a->quiet)
-          std::fprintf(stderr, "tiro: %s is a %s sequence (detected; --format forces one)\n",
-                       a->session.c_str(), io::to_string(format).c_str());
-      }
-      const auto src = io::open_sequence(a->session, format, a->topics, a->calib);
-      s = run_pipeline(*src, opt, a->out);
-    }
+    const auto src = open_source(a->seq, a->duration, !a->quiet);
+    const RunSummary s = run_pipeline(*src, opt, a->out);
     std::printf("%s", format_summary(s).c_str());
     std::printf(
         "  wrote %s/{trajectory.tum,trajectory.kitti,diagnostics.csv,config.yaml,summary.json}\n",
