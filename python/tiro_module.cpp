@@ -105,6 +105,7 @@ class PyOdometry {
     s.accel_m_s2 = vector3(accel, "accel_m_s2");
     method_->add_imu(s);
   }
+  std::int64_t imu_time_offset_us() const { return method_->imu_time_offset_us(); }
   py::dict add_scan(const U8Image& image, const I64Array& azimuth_t_us, const U16Array& encoder,
                     std::optional<std::int64_t> t_us, double range_resolution_m,
                     double range_offset_m, int encoder_per_rev) {
@@ -212,6 +213,9 @@ class PySession {
     const auto gt = src_->ground_truth();
     return gt ? trajectory_array(*gt) : py::none();
   }
+  /// How far the IMU's clock runs ahead of the radar's (Odometry.imu_time_offset_us): the feed
+  /// gives the IMU up to each sweep's end plus it.
+  std::int64_t imu_time_offset_us = 0;
   /// One step of the feed: the same rule as cli::MethodRun::feed and run_pipeline.
   py::tuple next() {
     if (!pending_.empty()) {
@@ -231,7 +235,8 @@ class PySession {
       return py::make_tuple("skip",
                             "scan " + std::to_string(i) + " is not after the previous scan");
     last_t_us_ = scan->t_us;
-    const std::int64_t end_us = scan->azimuth_t_us.empty() ? scan->t_us : scan->azimuth_t_us.back();
+    const std::int64_t end_us =
+        (scan->azimuth_t_us.empty() ? scan->t_us : scan->azimuth_t_us.back()) + imu_time_offset_us;
     const auto imu_item = [&](const ImuSample& s) {
       F64Array g(3), a(3);
       for (int k = 0; k < 3; ++k) {
@@ -287,7 +292,12 @@ PYBIND11_MODULE(tiro, m) {
            "config: an odometry YAML on top of the method's defaults; calibration: a Calibration "
            "or a transforms.json path")
       .def("add_imu", &PyOdometry::add_imu, py::arg("t_us"), py::arg("gyro_rad_s"),
-           py::arg("accel_m_s2"))
+           py::arg("accel_m_s2"),
+           "one IMU sample, stamped on the IMU's clock; before each add_scan, feed the samples up "
+           "to the sweep's last azimuth stamp plus imu_time_offset_us")
+      .def_property_readonly(
+          "imu_time_offset_us", [](const PyOdometry& o) { return o.imu_time_offset_us(); },
+          "imu.time_offset_ms of the configuration, in microseconds (0 for radar-only methods)")
       .def("add_scan", &PyOdometry::add_scan, py::arg("image"), py::arg("azimuth_t_us"),
            py::arg("encoder"), py::arg("t_us") = py::none(), py::arg("range_resolution_m") = 0.0438,
            py::arg("range_offset_m") = 0.0, py::arg("encoder_per_rev") = 5600,
@@ -303,6 +313,9 @@ PYBIND11_MODULE(tiro, m) {
       .def_property_readonly("calibration", &PySession::calibration)
       .def_property_readonly("ground_truth", &PySession::ground_truth, "N x 8 TUM rows, or None")
       .def_property_readonly("imu", &PySession::imu, "(t_us, gyro N x 3, accel N x 3)")
+      .def_readwrite("imu_time_offset_us", &PySession::imu_time_offset_us,
+                     "set it to Odometry.imu_time_offset_us before iterating when the config has "
+                     "imu.time_offset_ms: the IMU is then fed up to each sweep's end plus it")
       .def("__len__", &PySession::num_scans)
       .def("scan", &PySession::scan, py::arg("index"))
       .def("__iter__", [](PySession& s) -> PySession& { return s; })

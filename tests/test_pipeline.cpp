@@ -279,7 +279,9 @@ void stream_scans(const sim::Simulator& sim, const std::vector<ImuSample>& imu, 
   std::size_t next = 0;
   for (std::size_t i = 0; i < sim.num_scans(); ++i) {
     const PolarScan scan = sim.scan(i);
-    for (; next < imu.size() && imu[next].t_us <= scan.azimuth_t_us.back(); ++next)
+    // Up to the sweep's end on the IMU's clock (imu.time_offset_ms), as MethodRun feeds it.
+    const std::int64_t end_us = scan.azimuth_t_us.back() + odom.imu_time_offset_us();
+    for (; next < imu.size() && imu[next].t_us <= end_us; ++next)
       if (!keep_imu || keep_imu(imu[next].t_us)) odom.add_imu(imu[next]);
     on_scan(odom.add_scan(scan));
   }

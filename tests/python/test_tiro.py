@@ -22,9 +22,11 @@ def session(tmp_path_factory):
     shutil.rmtree(out)  # 135 MB of PNG; pytest would keep it on disk for three runs
 
 
-def run_in_python(path, method="tiro"):
+def run_in_python(path, method="tiro", config="", feed_offset=True):
     s = tiro.read_session(str(path))
-    odom = tiro.Odometry(method, calibration=s.calibration)
+    odom = tiro.Odometry(method, config=config, calibration=s.calibration)
+    if feed_offset:
+        s.imu_time_offset_us = odom.imu_time_offset_us
     t, poses = [], []
     for kind, item in s:
         if kind == "imu":
@@ -49,6 +51,22 @@ def test_python_and_cli_give_bit_identical_trajectories(session, tmp_path):
     assert np.linalg.norm(poses[-1][:3, 3] - poses[0][:3, 3]) > 5.0
     tiro.write_trajectory(str(tmp_path / "py.tum"), t, poses)
     assert (tmp_path / "py.tum").read_bytes() == (cli / "trajectory.tum").read_bytes()
+
+
+def test_an_imu_time_offset_is_fed_as_the_cli_feeds_it(session, tmp_path):
+    config = tmp_path / "offset.yaml"
+    config.write_text("imu:\n  time_offset_ms: 60\n")
+    cli = tmp_path / "cli"
+    subprocess.run([BINARY, "run", str(session), "--quiet", "--no-report", "--config", str(config),
+                    "--out", str(cli)], check=True)
+    assert tiro.Odometry("tiro", config=str(config)).imu_time_offset_us == 60000
+    t, poses = run_in_python(session, config=str(config))
+    tiro.write_trajectory(str(tmp_path / "py.tum"), t, poses)
+    assert (tmp_path / "py.tum").read_bytes() == (cli / "trajectory.tum").read_bytes()
+    # Fed only up to each sweep's end on the radar's clock, the method sees another IMU stream.
+    t, poses = run_in_python(session, config=str(config), feed_offset=False)
+    tiro.write_trajectory(str(tmp_path / "short.tum"), t, poses)
+    assert (tmp_path / "short.tum").read_bytes() != (cli / "trajectory.tum").read_bytes()
 
 
 def test_evaluate_returns_what_tiro_eval_json_writes(session, tmp_path):
