@@ -52,6 +52,42 @@ TEST(ImuOffsetEstimate, FitRefusesAMinimumAtTheEndOfTheRangeOrAFlatCost) {
   EXPECT_NE(w.failure.find("does not rise"), std::string::npos) << w.failure;
 }
 
+// Scans whose heading innovation is k x the change of a wandering heading rate plus noise.
+cli::ImuClockCheck clock_check_of(double k, int scans, int unregistered_every = 0) {
+  cli::ImuClockCheck check;
+  std::uint32_t state = 12345;
+  const auto uniform = [&] {  // deterministic, in [-1, 1)
+    state = state * 1664525u + 1013904223u;
+    return double(state >> 8) / double(1u << 23) - 1.0;
+  };
+  double rate = 0, previous = 0;
+  for (int i = 0; i < scans; ++i) {
+    rate = 0.9 * rate + 5.0 * uniform();
+    const double innovation = k * (rate - previous) + 0.02 * uniform();
+    previous = rate;
+    check.add(unregistered_every == 0 || i % unregistered_every != 0, rate, innovation);
+  }
+  return check;
+}
+
+TEST(ImuClockCheck, WarnsLateOrEarlyOnlyWhenTheInnovationFollowsTheRateChanges) {
+  const auto late = clock_check_of(+0.002, 400), early = clock_check_of(-0.002, 400);
+  const auto synchronised = clock_check_of(0.0, 400);
+  EXPECT_EQ(late.pairs(), 399);
+  EXPECT_GT(late.correlation(), 0.3);
+  EXPECT_LT(early.correlation(), -0.3);
+  EXPECT_LT(std::abs(synchronised.correlation()), 0.1);
+  ASSERT_TRUE(late.warning().has_value());
+  EXPECT_NE(late.warning()->find("looks late"), std::string::npos) << *late.warning();
+  ASSERT_TRUE(early.warning().has_value());
+  EXPECT_NE(early.warning()->find("looks early"), std::string::npos) << *early.warning();
+  EXPECT_FALSE(synchronised.warning().has_value());
+  // Too few scans to tell: no warning, whatever the correlation.
+  EXPECT_FALSE(clock_check_of(+0.002, 150).warning().has_value());
+  // A scan not registered at its own tilt breaks the chain: no pair across it.
+  EXPECT_EQ(clock_check_of(+0.002, 400, 10).pairs(), 320);
+}
+
 TEST(ImuOffsetEstimate, RecoversASimulatedImuClockRunningLate) {
   // Red streets, the IMU's stamps 40 ms late (the scenario YAML's imu.time_offset_ms, as `tiro
   // imu-offset --sim red --sim-config` reads it), streamed: 90 s written as a FoMo folder would

@@ -11,6 +11,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "imu_offset.hpp"
 #include "pipeline.hpp"
 #include "test_helpers.hpp"
 #include "tiro/core/geometry.hpp"
@@ -557,6 +558,12 @@ TEST(ImuTimeOffset, AKnownOffsetGivesTheTrajectoryOfSynchronisedClocks) {
   EXPECT_NE(a, trajectory("offset_untold"));
   std::printf("KITTI 2-D: %.3f %% synchronised, %.3f %% told, %.3f %% untold\n", t_err_2d(base),
               t_err_2d(told), t_err_2d(untold));
+  // Within the run, untold, the heading innovations follow the gyro's changes of turn rate.
+  std::printf("imu clock correlation: %+.3f synchronised, %+.3f untold, over %d scans\n",
+              base.imu_clock_correlation, untold.imu_clock_correlation, untold.imu_clock_pairs);
+  // Measured -0.11 and +0.16 (the descent has few turns; 0.27-0.50 on longer runs with 50 ms).
+  EXPECT_LT(std::abs(base.imu_clock_correlation), cli::ImuClockCheck::kWarnCorrelation);
+  EXPECT_GT(untold.imu_clock_correlation - base.imu_clock_correlation, 0.2);
 }
 
 TEST(ImuTimeOffset, AnOffsetBeyondASecondIsRejectedByName) {

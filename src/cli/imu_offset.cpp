@@ -42,6 +42,43 @@ class FirstSeconds : public io::SequenceSource {
 
 }  // namespace
 
+void ImuClockCheck::add(bool registered, double rate_deg_s, double innovation_deg) {
+  if (!registered) {
+    have_previous_ = false;
+    return;
+  }
+  if (have_previous_) {
+    const double x = rate_deg_s - previous_rate_, y = innovation_deg;
+    ++n_;
+    sx_ += x;
+    sy_ += y;
+    sxx_ += x * x;
+    syy_ += y * y;
+    sxy_ += x * y;
+  }
+  previous_rate_ = rate_deg_s;
+  have_previous_ = true;
+}
+
+double ImuClockCheck::correlation() const {
+  if (n_ < 3) return 0;
+  const double vx = sxx_ - sx_ * sx_ / n_, vy = syy_ - sy_ * sy_ / n_;
+  const double cxy = sxy_ - sx_ * sy_ / n_;
+  return vx > 0 && vy > 0 ? cxy / std::sqrt(vx * vy) : 0.0;
+}
+
+std::optional<std::string> ImuClockCheck::warning() const {
+  const double r = correlation();
+  if (n_ < kMinPairs || std::abs(r) < kWarnCorrelation) return std::nullopt;
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the heading innovations follow the gyro's changes of turn rate (correlation "
+                "%+.2f over %d scans): the IMU's clock looks %s against the radar's; `tiro "
+                "imu-offset` estimates imu.time_offset_ms",
+                r, n_, r > 0 ? "late" : "early");
+  return std::string(text);
+}
+
 ImuOffsetResult fit_offset_minimum(std::vector<ImuOffsetTrial> trials, double step_ms) {
   ImuOffsetResult r;
   std::sort(trials.begin(), trials.end(),

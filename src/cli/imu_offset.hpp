@@ -6,6 +6,7 @@
 // then covers another part of the turn than the radar's sweep.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,6 +34,37 @@ struct ImuOffsetResult {
   double offset_ms = 0;  ///< for imu.time_offset_ms
   double rise_pct = 0;   ///< how much the cost rises one coarse step either side
   std::vector<ImuOffsetTrial> trials;
+};
+
+/// A check of the IMU's clock within one run, with no trial runs. With the IMU's stamps late by
+/// tau, the gyro's heading change over a scan interval is off by about tau x the change of the
+/// heading rate across it, so the heading innovations follow the changes of the gyro's heading
+/// rate from one registered scan to the next. Their correlation is about zero with synchronised
+/// clocks (-0.03..+0.01 on tiro's red and quarry) and +0.27..+0.37 with the IMU 50 ms late
+/// (docs/benchmark.md, session 30). The slope is not the offset: the yaw prior and the
+/// innovation's scaling take most of it (a fifth to a sixth shows), hence `tiro imu-offset`.
+class ImuClockCheck {
+ public:
+  /// |correlation| from which warning() speaks: 4 standard errors of a null correlation over
+  /// kMinPairs, and half what 50 ms gave.
+  static constexpr double kWarnCorrelation = 0.15;
+  static constexpr int kMinPairs = 200;
+
+  /// One scan: whether it was registered to a submap at its own tilt, the gyro's heading rate
+  /// since the scan before and the heading innovation.
+  void add(bool registered, double gyro_heading_rate_deg_s, double heading_innovation_deg);
+  int pairs() const { return n_; }
+  /// Pearson correlation of the innovation with the rate's change over consecutive registered
+  /// scans; 0 with fewer than 3 pairs or no change of rate.
+  double correlation() const;
+  /// A sentence for the run's warnings when the correlation says late or early.
+  std::optional<std::string> warning() const;
+
+ private:
+  bool have_previous_ = false;
+  double previous_rate_ = 0;
+  int n_ = 0;
+  double sx_ = 0, sy_ = 0, sxx_ = 0, syy_ = 0, sxy_ = 0;
 };
 
 /// Vertex of the parabola fitted (least squares) to the squared costs of the trials nearest the

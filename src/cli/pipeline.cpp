@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "imu_offset.hpp"
 #include "progress.hpp"
 #include "report_json.hpp"
 #include "tiro/core/geometry.hpp"
@@ -138,6 +139,7 @@ struct MethodRun::Impl {
   Trajectory est;
   std::vector<double> proc_ms, decode_ms;
   double innovation_sq_sum_deg2 = 0;  ///< over the registered scans (rms_heading_innovation_deg)
+  ImuClockCheck clock_check;
   std::size_t next_imu = 0;
   std::vector<std::string> skip_reasons;
   std::vector<std::string> notes;            ///< warnings from before the run (a method fallback)
@@ -186,7 +188,7 @@ MethodRun::MethodRun(const io::SequenceSource& src, const RunOptions& requested,
       "icp_correspondences,icp_rmse_m,matched_submap,inserted_submap,submaps,ms_decode,ms_features,"
       "ms_deskew,ms_lookup,ms_filter,ms_icp,ms_update,ms_total,heading_correction_deg,"
       "heading_innovation_deg,yaw_bias_rad_s,tilt_transition,along_track_accel_m_s2,tilt_aid_"
-      "deg,prior_error_m_s,young_submap_prior\n");
+      "deg,prior_error_m_s,young_submap_prior,gyro_heading_rate_deg_s\n");
 }
 
 MethodRun::~MethodRun() {
@@ -215,6 +217,8 @@ double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
   }
   m.sum.registration_failures += d.status == ScanStatus::kRegistrationFailed;
   m.sum.no_submap += d.status == ScanStatus::kNoSubmap;
+  m.clock_check.add(d.status == ScanStatus::kRegistered, d.gyro_heading_rate_deg_s,
+                    d.heading_innovation_deg);
   if (d.status == ScanStatus::kRegistered) {
     m.innovation_sq_sum_deg2 += d.heading_innovation_deg * d.heading_innovation_deg;
     ++m.sum.innovation_scans;
@@ -222,13 +226,13 @@ double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
   std::fprintf(
       m.diag,
       "%d,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.5f,"
-      "%.5f,%.3e,%d,%.4f,%.4f,%.4f,%d\n",
+      "%.5f,%.3e,%d,%.4f,%.4f,%.4f,%d,%.4f\n",
       m.sum.scans, pose.t_s, to_string(d.status), d.features, d.after_tilt_filter, d.source_voxels,
       d.submap_points, d.icp_iterations, d.icp_correspondences, d.icp_rmse_m, d.matched_submap,
       d.inserted_submap, d.submaps, decode_ms, d.ms_features, d.ms_deskew, d.ms_lookup, d.ms_filter,
       d.ms_icp, d.ms_update, d.ms_total, d.heading_correction_deg, d.heading_innovation_deg,
       d.yaw_bias_rad_s, int(d.tilt_transition), d.along_track_accel_m_s2, d.tilt_aid_deg,
-      d.prior_error_m_s, int(d.young_submap_prior));
+      d.prior_error_m_s, int(d.young_submap_prior), d.gyro_heading_rate_deg_s);
   ++m.sum.scans;
   return d.ms_total;
 }
@@ -260,6 +264,9 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
   if (sum.skipped_scans > int(m.skip_reasons.size()))
     sum.warnings.push_back(std::to_string(sum.skipped_scans - int(m.skip_reasons.size())) +
                            " more scans skipped");
+  sum.imu_clock_correlation = m.clock_check.correlation();
+  sum.imu_clock_pairs = m.clock_check.pairs();
+  if (const auto w = m.clock_check.warning()) sum.warnings.push_back(*w);
   sum.median_ms_per_scan = percentile(m.proc_ms, 0.5);
   if (sum.innovation_scans > 0)
     sum.rms_heading_innovation_deg = std::sqrt(m.innovation_sq_sum_deg2 / sum.innovation_scans);
@@ -340,6 +347,8 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
   j["peak_rss_mb"] = sum.peak_rss_mb;
   j["rms_heading_innovation_deg"] = sum.rms_heading_innovation_deg;
   j["innovation_scans"] = sum.innovation_scans;
+  j["imu_clock_correlation"] = sum.imu_clock_correlation;
+  j["imu_clock_pairs"] = sum.imu_clock_pairs;
   j["warnings"] = sum.warnings;
   if (!sum.error.empty()) j["error"] = sum.error;
   if (sum.eval3d) {

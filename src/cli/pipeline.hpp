@@ -25,6 +25,10 @@ struct RunSummary {
   /// with a wrong imu.time_offset_ms (tiro imu-offset minimises it) or a bad gyro.
   double rms_heading_innovation_deg = 0;
   int innovation_scans = 0;
+  /// ImuClockCheck over the run: about 0 with synchronised clocks, > 0 when the IMU's stamps are
+  /// late; a warning is added from +-0.15 over 200 scans.
+  double imu_clock_correlation = 0;
+  int imu_clock_pairs = 0;
   std::optional<eval::EvalResult> eval3d, eval2d;
   std::string error;  ///< set when the run stopped (bad input, or a fault naming the scan)
   std::vector<std::string> warnings;

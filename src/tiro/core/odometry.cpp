@@ -955,6 +955,10 @@ void Odometry::lift_to_6dof(ScanState& s, ScanDiagnostics& d) {
   s.T_est.translation() = T_world_sub * T_sub_scan.translation();
   s.T_est.linear() = R_world_scan;
   if (from_imu) {
+    const double dt_s = double(s.t0_us - t_prev_us_) * 1e-6;
+    if (have_pose_ && dt_s > 0)
+      d.gyro_heading_rate_deg_s = rad2deg(
+          wrap_angle(heading_of(s.T_pred.linear()) - heading_of(T_world_radar_.linear())) / dt_s);
     yaw_correction_ = wrap_angle(yaw_correction_ + dyaw);
     d.heading_correction_deg = rad2deg(dyaw);
     if (s.icp.yaw_information_pairs > 0) {

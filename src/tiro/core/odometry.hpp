@@ -373,8 +373,12 @@ struct ScanDiagnostics {
   double imu_gap_s = 0;  ///< IMU gap overlapping this sweep (its yaw prior was widened), s
   double heading_correction_deg = 0;  ///< registered minus predicted heading
   double heading_innovation_deg = 0;  ///< what the pairs alone say (IcpResult)
-  bool tilt_transition = false;       ///< translation from the prior: the tilt changes fast
-  double yaw_bias_rad_s = 0;          ///< online gyro bias along the up axis after this scan
+  /// Heading rate the gyro predicted since the previous scan, deg/s (0 without an IMU). Beside
+  /// the innovation it tells a clock offset: with the IMU's stamps late or early, the innovation
+  /// follows the changes of this rate (RunSummary's imu_clock_correlation).
+  double gyro_heading_rate_deg_s = 0;
+  bool tilt_transition = false;  ///< translation from the prior: the tilt changes fast
+  double yaw_bias_rad_s = 0;     ///< online gyro bias along the up axis after this scan
   /// Along-track acceleration the attitude takes out of the accelerometer after this scan
   /// (imu.compensate_acceleration; from registered positions only), m/s^2.
   double along_track_accel_m_s2 = 0;
