@@ -40,13 +40,15 @@ struct ImuOffsetResult {
 /// tau, the gyro's heading change over a scan interval is off by about tau x the change of the
 /// heading rate across it, so the heading innovations follow the changes of the gyro's heading
 /// rate from one registered scan to the next. Their correlation is about zero with synchronised
-/// clocks (-0.03..+0.01 on tiro's red and quarry) and +0.27..+0.37 with the IMU 50 ms late
-/// (docs/benchmark.md, session 30). The slope is not the offset: the yaw prior and the
-/// innovation's scaling take most of it (a fifth to a sixth shows), hence `tiro imu-offset`.
+/// clocks (-0.03..+0.06 on five sessions of both worlds, -0.11 on a short descent) and
+/// +0.09..+0.50 with the IMU 50 ms late (docs/benchmark.md, session 30). The slope is not the
+/// offset: the yaw prior and the innovation's scaling take most of it (a fifth to a sixth
+/// shows), hence `tiro imu-offset`.
 class ImuClockCheck {
  public:
-  /// |correlation| from which warning() speaks: 4 standard errors of a null correlation over
-  /// kMinPairs, and half what 50 ms gave.
+  /// |correlation| from which warning() speaks: 2 standard errors (1 / sqrt(n)) of a null
+  /// correlation at kMinPairs scans, 4 at 700 (3 minutes); the synchronised runs measured stayed
+  /// within 0.06, but for a 90 s descent (-0.11).
   static constexpr double kWarnCorrelation = 0.15;
   static constexpr int kMinPairs = 200;
 
