@@ -140,6 +140,8 @@ if(TIRO_BUILD_TESTS)
   add_dependencies(tiro_tests tiro)
   include(GoogleTest)
   gtest_discover_tests(tiro_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+                                         ${CMAKE_SOURCE_DIR}/tests/scratch_disk_locks.cmake)
   add_test(NAME bench_quick COMMAND bash ${CMAKE_SOURCE_DIR}/tests/bench_quick_check.sh $<TARGET_FILE:tiro>
                                     ${CMAKE_BINARY_DIR}/bench_quick)
   set_tests_properties(bench_quick PROPERTIES TIMEOUT 2400)
@@ -155,7 +157,7 @@ if(TIRO_BUILD_TESTS)
     add_test(NAME python_pytest
              COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
                      --basetemp=${CMAKE_BINARY_DIR}/pytest_tmp ${CMAKE_SOURCE_DIR}/tests/python)
-    set_tests_properties(python_pytest PROPERTIES TIMEOUT 900 ENVIRONMENT
+    set_tests_properties(python_pytest PROPERTIES TIMEOUT 900 RESOURCE_LOCK scratch_disk ENVIRONMENT
       "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TIRO_BINARY=$<TARGET_FILE:tiro>;TIRO_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
   endif()
 endif()
