@@ -14,6 +14,7 @@
 #include "tiro/core/icp2d.hpp"
 #include "tiro/core/imu_orientation.hpp"
 #include "tiro/core/kstrongest.hpp"
+#include "tiro/core/odometry_method.hpp"
 #include "tiro/core/submap_store.hpp"
 #include "tiro/core/tilt_filter.hpp"
 #include "tiro/core/voxel_grid.hpp"
@@ -125,6 +126,27 @@ TEST(StaticWindow, BiasIsTheMeanGyro) {
   EXPECT_NEAR(e.gyro_bias_rad_s.x(), 0.01, 1e-4);
   EXPECT_NEAR(e.gyro_bias_rad_s.y(), -0.02, 1e-4);
   EXPECT_NEAR(e.gyro_bias_rad_s.z(), 0.003, 1e-4);
+}
+
+TEST(ImuFeed, UpToTheSweepsEndOnTheImusClockAndOneSampleMore) {
+  std::vector<ImuSample> imu(10);
+  for (int i = 0; i < 10; ++i) imu[i].t_us = 1000 + 5000 * i;  // 200 Hz from 1 ms
+  PolarScan scan;
+  scan.t_us = 2000;
+  scan.azimuth_t_us = {2000, 12000, 21000};  // the sweep ends at 21 ms
+  // Synchronised: 1, 6, 11, 16, 21 ms, then 26 ms for the interpolation.
+  EXPECT_EQ(imu_feed_end(imu, 0, scan, 0), 6u);
+  // The IMU's stamps 10 ms late: up to 31 ms, then 36.
+  EXPECT_EQ(imu_feed_end(imu, 0, scan, 10000), 8u);
+  // 10 ms early: up to 11 ms, then 16; from a later start nothing is fed twice.
+  EXPECT_EQ(imu_feed_end(imu, 0, scan, -10000), 4u);
+  EXPECT_EQ(imu_feed_end(imu, 5, scan, -10000), 6u);
+  // The end of the log: no sample past it.
+  EXPECT_EQ(imu_feed_end(imu, 0, scan, 1000000), 10u);
+  EXPECT_EQ(imu_feed_end(imu, 10, scan, 0), 10u);
+  // A scan without azimuth stamps ends at its own stamp.
+  scan.azimuth_t_us.clear();
+  EXPECT_EQ(imu_feed_end(imu, 0, scan, 0), 2u);
 }
 
 TEST(OrientationBuffer, SlerpsBetweenSamples) {

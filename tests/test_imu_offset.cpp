@@ -85,7 +85,18 @@ TEST(ImuClockCheck, WarnsLateOrEarlyOnlyWhenTheInnovationFollowsTheRateChanges) 
   // Too few scans to tell: no warning, whatever the correlation.
   EXPECT_FALSE(clock_check_of(+0.002, 150).warning().has_value());
   // A scan not registered at its own tilt breaks the chain: no pair across it.
-  EXPECT_EQ(clock_check_of(+0.002, 400, 10).pairs(), 320);
+  const auto broken = clock_check_of(+0.002, 400, 10);
+  EXPECT_EQ(broken.pairs(), 320);
+  // The rms heading innovation counts every registered scan, paired or not.
+  EXPECT_EQ(broken.registered_scans(), 360);
+  cli::ImuClockCheck three;
+  three.add(true, 0, 0.03);
+  three.add(false, 0, 5.0);  // not registered: not in the rms
+  three.add(true, 0, -0.04);
+  three.add(true, 0, 0.0);
+  EXPECT_EQ(three.registered_scans(), 3);
+  EXPECT_NEAR(three.rms_innovation_deg(), std::sqrt((0.03 * 0.03 + 0.04 * 0.04) / 3), 1e-12);
+  EXPECT_EQ(cli::ImuClockCheck().rms_innovation_deg(), 0.0);
 }
 
 TEST(ImuOffsetEstimate, RecoversASimulatedImuClockRunningLate) {

@@ -47,6 +47,8 @@ void ImuClockCheck::add(bool registered, double rate_deg_s, double innovation_de
     have_previous_ = false;
     return;
   }
+  ++registered_;
+  innovation_sq_sum_deg2_ += innovation_deg * innovation_deg;
   if (have_previous_) {
     const double x = rate_deg_s - previous_rate_, y = innovation_deg;
     ++n_;
@@ -58,6 +60,10 @@ void ImuClockCheck::add(bool registered, double rate_deg_s, double innovation_de
   }
   previous_rate_ = rate_deg_s;
   have_previous_ = true;
+}
+
+double ImuClockCheck::rms_innovation_deg() const {
+  return registered_ > 0 ? std::sqrt(innovation_sq_sum_deg2_ / registered_) : 0.0;
 }
 
 double ImuClockCheck::correlation() const {

@@ -56,6 +56,10 @@ class ImuClockCheck {
   /// since the scan before and the heading innovation.
   void add(bool registered, double gyro_heading_rate_deg_s, double heading_innovation_deg);
   int pairs() const { return n_; }
+  /// The scans registered to a submap at their own tilt, and the rms of their heading
+  /// innovation (every one, not only the pairs): the cost `tiro imu-offset` minimises.
+  int registered_scans() const { return registered_; }
+  double rms_innovation_deg() const;
   /// Pearson correlation of the innovation with the rate's change over consecutive registered
   /// scans; 0 with fewer than 3 pairs or no change of rate.
   double correlation() const;
@@ -65,7 +69,8 @@ class ImuClockCheck {
  private:
   bool have_previous_ = false;
   double previous_rate_ = 0;
-  int n_ = 0;
+  int n_ = 0, registered_ = 0;
+  double innovation_sq_sum_deg2_ = 0;
   double sx_ = 0, sy_ = 0, sxx_ = 0, syy_ = 0, sxy_ = 0;
 };
 

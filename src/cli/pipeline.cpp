@@ -138,8 +138,7 @@ struct MethodRun::Impl {
   std::FILE* diag = nullptr;
   Trajectory est;
   std::vector<double> proc_ms, decode_ms;
-  double innovation_sq_sum_deg2 = 0;  ///< over the registered scans (rms_heading_innovation_deg)
-  ImuClockCheck clock_check;
+  ImuClockCheck clock_check;  ///< also the rms heading innovation
   std::size_t next_imu = 0;
   std::vector<std::string> skip_reasons;
   std::vector<std::string> notes;            ///< warnings from before the run (a method fallback)
@@ -198,12 +197,8 @@ MethodRun::~MethodRun() {
 double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu, double decode_ms) {
   Impl& m = *impl_;
   OdometryMethod& odom = *m.method;
-  // Feed the IMU up to the end of this sweep (plus one sample for interpolation), on the IMU's
-  // own clock (imu.time_offset_ms).
-  const std::int64_t end_us = (scan.azimuth_t_us.empty() ? scan.t_us : scan.azimuth_t_us.back()) +
-                              odom.imu_time_offset_us();
-  while (m.next_imu < imu.size() && imu[m.next_imu].t_us <= end_us) odom.add_imu(imu[m.next_imu++]);
-  if (m.next_imu < imu.size()) odom.add_imu(imu[m.next_imu++]);
+  const std::size_t imu_end = imu_feed_end(imu, m.next_imu, scan, odom.imu_time_offset_us());
+  while (m.next_imu < imu_end) odom.add_imu(imu[m.next_imu++]);
   const ScanResult r = odom.add_scan(scan);
   const auto& d = r.diag;
   const StampedPose pose = at_scan_stamp(r.pose, scan, m.last_raw_pose);
@@ -219,10 +214,6 @@ double MethodRun::feed(const PolarScan& scan, const std::vector<ImuSample>& imu,
   m.sum.no_submap += d.status == ScanStatus::kNoSubmap;
   m.clock_check.add(d.status == ScanStatus::kRegistered, d.gyro_heading_rate_deg_s,
                     d.heading_innovation_deg);
-  if (d.status == ScanStatus::kRegistered) {
-    m.innovation_sq_sum_deg2 += d.heading_innovation_deg * d.heading_innovation_deg;
-    ++m.sum.innovation_scans;
-  }
   std::fprintf(
       m.diag,
       "%d,%.6f,%s,%d,%d,%d,%d,%d,%d,%.4f,%d,%d,%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.5f,"
@@ -268,8 +259,8 @@ RunSummary MethodRun::finish(const io::SequenceSource& src) {
   sum.imu_clock_pairs = m.clock_check.pairs();
   if (const auto w = m.clock_check.warning()) sum.warnings.push_back(*w);
   sum.median_ms_per_scan = percentile(m.proc_ms, 0.5);
-  if (sum.innovation_scans > 0)
-    sum.rms_heading_innovation_deg = std::sqrt(m.innovation_sq_sum_deg2 / sum.innovation_scans);
+  sum.rms_heading_innovation_deg = m.clock_check.rms_innovation_deg();
+  sum.innovation_scans = m.clock_check.registered_scans();
   sum.p99_ms_per_scan = percentile(m.proc_ms, 0.99);
   sum.decode_ms_median = percentile(m.decode_ms, 0.5);
   sum.peak_rss_mb = peak_rss_mb();
