@@ -8,6 +8,7 @@
 #include <cstring>
 #include <optional>
 
+#include "imu_offset.hpp"
 #include "pipeline.hpp"
 #include "report_json.hpp"
 #include "tiro/core/odometry.hpp"
@@ -125,6 +126,21 @@ class PyOdometry {
     out["matched_submap"] = d.matched_submap;
     out["submaps"] = d.submaps;
     out["ms_total"] = d.ms_total;
+    out["heading_innovation_deg"] = d.heading_innovation_deg;
+    out["gyro_heading_rate_deg_s"] = d.gyro_heading_rate_deg_s;
+    clock_check_.add(d.status == ScanStatus::kRegistered, d.gyro_heading_rate_deg_s,
+                     d.heading_innovation_deg);
+    return out;
+  }
+  /// The check of the IMU's clock over the scans so far, as `tiro run` writes it to summary.json.
+  py::dict imu_clock() const {
+    py::dict out;
+    out["correlation"] = clock_check_.correlation();
+    out["pairs"] = clock_check_.pairs();
+    out["rms_heading_innovation_deg"] = clock_check_.rms_innovation_deg();
+    out["registered_scans"] = clock_check_.registered_scans();
+    const auto w = clock_check_.warning();
+    out["warning"] = w ? py::object(py::str(*w)) : py::object(py::none());
     return out;
   }
   const std::string& config_yaml() const { return config_yaml_; }
@@ -133,6 +149,7 @@ class PyOdometry {
  private:
   std::unique_ptr<OdometryMethod> method_;
   std::string config_yaml_;
+  cli::ImuClockCheck clock_check_;
 };
 
 py::object trajectory_array(const Trajectory& traj) {
@@ -235,8 +252,7 @@ class PySession {
       return py::make_tuple("skip",
                             "scan " + std::to_string(i) + " is not after the previous scan");
     last_t_us_ = scan->t_us;
-    const std::int64_t end_us =
-        (scan->azimuth_t_us.empty() ? scan->t_us : scan->azimuth_t_us.back()) + imu_time_offset_us;
+    const std::size_t imu_end = imu_feed_end(imu_, next_imu_, *scan, imu_time_offset_us);
     const auto imu_item = [&](const ImuSample& s) {
       F64Array g(3), a(3);
       for (int k = 0; k < 3; ++k) {
@@ -245,9 +261,7 @@ class PySession {
       }
       return py::make_tuple("imu", py::make_tuple(s.t_us, g, a));
     };
-    while (next_imu_ < imu_.size() && imu_[next_imu_].t_us <= end_us)
-      pending_.push_back(imu_item(imu_[next_imu_++]));
-    if (next_imu_ < imu_.size()) pending_.push_back(imu_item(imu_[next_imu_++]));
+    while (next_imu_ < imu_end) pending_.push_back(imu_item(imu_[next_imu_++]));
     pending_.push_back(py::make_tuple("scan", scan_to_dict(*scan)));
     return next();
   }
@@ -304,7 +318,11 @@ PYBIND11_MODULE(tiro, m) {
            "image: azimuths x bins uint8; returns a dict with t_s, pose (4x4 T_world_base), status "
            "and diagnostics")
       .def_property_readonly("config_yaml", &PyOdometry::config_yaml)
-      .def_property_readonly("warnings", &PyOdometry::warnings);
+      .def_property_readonly("warnings", &PyOdometry::warnings)
+      .def_property_readonly("imu_clock", &PyOdometry::imu_clock,
+                             "the check of the IMU's clock over the scans so far (correlation, "
+                             "pairs, rms_heading_innovation_deg, registered_scans, warning or "
+                             "None), as tiro run writes it to summary.json");
 
   py::class_<PySession>(m, "Session")
       .def_property_readonly("name", &PySession::name)

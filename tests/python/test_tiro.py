@@ -22,9 +22,11 @@ def session(tmp_path_factory):
     shutil.rmtree(out)  # 135 MB of PNG; pytest would keep it on disk for three runs
 
 
-def run_in_python(path, method="tiro", config="", feed_offset=True):
+def run_in_python(path, method="tiro", config="", feed_offset=True, odometry=None):
     s = tiro.read_session(str(path))
     odom = tiro.Odometry(method, config=config, calibration=s.calibration)
+    if odometry is not None:
+        odometry.append(odom)
     if feed_offset:
         s.imu_time_offset_us = odom.imu_time_offset_us
     t, poses = [], []
@@ -60,9 +62,18 @@ def test_an_imu_time_offset_is_fed_as_the_cli_feeds_it(session, tmp_path):
     subprocess.run([BINARY, "run", str(session), "--quiet", "--no-report", "--config", str(config),
                     "--out", str(cli)], check=True)
     assert tiro.Odometry("tiro", config=str(config)).imu_time_offset_us == 60000
-    t, poses = run_in_python(session, config=str(config))
+    odometry = []
+    t, poses = run_in_python(session, config=str(config), odometry=odometry)
     tiro.write_trajectory(str(tmp_path / "py.tum"), t, poses)
     assert (tmp_path / "py.tum").read_bytes() == (cli / "trajectory.tum").read_bytes()
+    # The check of the IMU's clock sees the same scans as the CLI's (too few to warn: 25 s).
+    summary = json.loads((cli / "summary.json").read_text())
+    clock = odometry[0].imu_clock
+    assert clock["pairs"] == summary["imu_clock_pairs"] > 50
+    assert clock["correlation"] == summary["imu_clock_correlation"] != 0
+    assert clock["registered_scans"] == summary["innovation_scans"]
+    assert clock["rms_heading_innovation_deg"] == summary["rms_heading_innovation_deg"] > 0
+    assert clock["warning"] is None
     # Fed only up to each sweep's end on the radar's clock, the method sees another IMU stream.
     t, poses = run_in_python(session, config=str(config), feed_offset=False)
     tiro.write_trajectory(str(tmp_path / "short.tum"), t, poses)
