@@ -1,6 +1,7 @@
 // tiro imu-offset: the IMU-radar time offset from the heading innovations at trial offsets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -50,6 +51,57 @@ TEST(ImuOffsetEstimate, FitRefusesAMinimumAtTheEndOfTheRangeOrAFlatCost) {
   const auto w = cli::fit_offset_minimum(flat, 50.0);
   EXPECT_FALSE(w.ok);
   EXPECT_NE(w.failure.find("does not rise"), std::string::npos) << w.failure;
+}
+
+// The rms innovation of a trial when the mean squared innovation is a parabola (a floor of
+// 0.012 deg, rising 20 % at 50 ms) around `true_ms`, plus a narrow dip at `dip_ms`.
+cli::ImuOffsetTrial synthetic_trial(double offset_ms, double true_ms, double dip_ms = 1e9) {
+  const double e = (offset_ms - true_ms) / 50.0;
+  double ms2 = 1.44e-4 * (1 + 0.44 * e * e);
+  if (std::abs(offset_ms - dip_ms) < 1) ms2 = 1e-5;
+  return {offset_ms, std::sqrt(ms2), 400};
+}
+
+TEST(ImuOffsetSearch, WalksDownhillFromZeroInFewerRunsThanTheGrid) {
+  cli::ImuOffsetOptions opt;  // +-200 ms in steps of 50
+  for (const double true_ms : {-130.0, -20.0, 0.0, 40.0, 160.0}) {
+    std::vector<double> tried;
+    const auto r = cli::search_offset(
+        [&](double x) {
+          tried.push_back(x);
+          return synthetic_trial(x, true_ms);
+        },
+        opt);
+    ASSERT_TRUE(r.ok) << true_ms << ": " << r.failure;
+    EXPECT_NEAR(r.offset_ms, true_ms, 0.5);
+    // No offset twice; 0 and one step either side, one step more per step the best lies out,
+    // and half a step either side of it.
+    std::sort(tried.begin(), tried.end());
+    EXPECT_EQ(std::adjacent_find(tried.begin(), tried.end()), tried.end());
+    const int out = int(std::lround(std::abs(true_ms) / 50.0));  // coarse steps to the best
+    EXPECT_EQ(int(tried.size()), 5 + out) << true_ms;
+  }
+  // A true offset past the range: the walk stops at its end and says so.
+  const auto far = cli::search_offset([](double x) { return synthetic_trial(x, 260); }, opt);
+  EXPECT_FALSE(far.ok);
+  EXPECT_NE(far.failure.find("end of the searched offsets"), std::string::npos) << far.failure;
+  // A deeper dip far from where the walk settles: only the full grid finds it.
+  const auto walked = cli::search_offset([](double x) { return synthetic_trial(x, 0, -150); }, opt);
+  ASSERT_TRUE(walked.ok) << walked.failure;
+  EXPECT_NEAR(walked.offset_ms, 0, 0.5);
+  opt.full_grid = true;
+  int runs = 0;
+  const auto grid = cli::search_offset(
+      [&](double x) {
+        ++runs;
+        return synthetic_trial(x, 0, -150);
+      },
+      opt);
+  EXPECT_EQ(runs, 11);  // 9 coarse, 2 refined
+  const auto grid_best = std::min_element(
+      grid.trials.begin(), grid.trials.end(),
+      [](const auto& a, const auto& b) { return a.rms_innovation_deg < b.rms_innovation_deg; });
+  EXPECT_EQ(grid_best->offset_ms, -150);
 }
 
 // Scans whose heading innovation is k x the change of a wandering heading rate plus noise.
@@ -102,8 +154,8 @@ TEST(ImuClockCheck, WarnsLateOrEarlyOnlyWhenTheInnovationFollowsTheRateChanges) 
 TEST(ImuOffsetEstimate, RecoversASimulatedImuClockRunningLate) {
   // Red streets, the IMU's stamps 40 ms late (the scenario YAML's imu.time_offset_ms, as `tiro
   // imu-offset --sim red --sim-config` reads it), streamed: 90 s written as a FoMo folder would
-  // be 470 MB of PNG. The offsets tried: -100..100 ms in steps of 50, then 25 ms either side of
-  // the best.
+  // be 470 MB of PNG. Searched within +-100 ms in steps of 50: the walk from 0 tries 0 and +-50,
+  // then +100 (+50 was the lowest), then 25 and 75 ms: 6 runs (the grid would take 7).
   const auto dir = test::temp_dir("imu_late");
   const auto yaml = dir / "late.yaml";
   std::ofstream(yaml) << "imu: {time_offset_ms: 40}\n";
@@ -120,7 +172,7 @@ TEST(ImuOffsetEstimate, RecoversASimulatedImuClockRunningLate) {
                 t.rms_innovation_deg);
   ASSERT_TRUE(r.ok) << r.failure;
   std::printf("estimated %+.1f ms (true +40), rise %.0f %%\n", r.offset_ms, r.rise_pct);
-  EXPECT_EQ(r.trials.size(), 7u);
+  EXPECT_EQ(r.trials.size(), 6u);
   // Measured on 10 cases of both worlds: within 13 ms of the truth wherever the innovation rose
   // by 5 % or more one step away (docs/benchmark.md, session 29).
   EXPECT_NEAR(r.offset_ms, 40.0, 15.0);

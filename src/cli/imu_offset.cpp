@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "pipeline.hpp"
 #include "tiro/io/error.hpp"
@@ -134,6 +135,47 @@ ImuOffsetResult fit_offset_minimum(std::vector<ImuOffsetTrial> trials, double st
   return r;
 }
 
+ImuOffsetResult search_offset(const std::function<ImuOffsetTrial(double)>& run_trial,
+                              const ImuOffsetOptions& opt) {
+  std::vector<ImuOffsetTrial> trials;
+  const auto trial = [&](double offset_ms) {
+    for (const auto& t : trials)
+      if (std::abs(t.offset_ms - offset_ms) < 1e-6) return;
+    trials.push_back(run_trial(offset_ms));
+  };
+  const auto best = [&] {
+    return *std::min_element(trials.begin(), trials.end(), [](const auto& a, const auto& b) {
+      return a.rms_innovation_deg < b.rms_innovation_deg;
+    });
+  };
+  const int steps = static_cast<int>(std::floor(opt.max_offset_ms / opt.step_ms + 1e-9));
+  if (opt.full_grid) {
+    for (int i = -steps; i <= steps; ++i) trial(i * opt.step_ms);
+  } else {
+    // Downhill a coarse step at a time from 0 and one step either side, while the smallest
+    // innovation is at an end of the trials and the range allows another step.
+    trial(0);
+    for (int lo = -std::min(steps, 1), hi = std::min(steps, 1);;) {
+      trial(lo * opt.step_ms);
+      trial(hi * opt.step_ms);
+      const double at = best().offset_ms;
+      if (std::abs(at - hi * opt.step_ms) < 1e-6 && hi < steps)
+        ++hi;
+      else if (std::abs(at - lo * opt.step_ms) < 1e-6 && lo > -steps)
+        --lo;
+      else
+        break;
+    }
+  }
+  // Refine at half the step on either side of the coarse minimum.
+  const double centre = best().offset_ms;
+  if (std::abs(centre) < opt.max_offset_ms - 1e-9) {
+    trial(centre - 0.5 * opt.step_ms);
+    trial(centre + 0.5 * opt.step_ms);
+  }
+  return fit_offset_minimum(trials, opt.step_ms);
+}
+
 ImuOffsetResult estimate_imu_offset(const io::SequenceSource& src, const ImuOffsetOptions& opt,
                                     const std::string& out_dir) {
   if (!src.has_imu()) throw io::InputError(src.name(), "no IMU log, so no IMU time offset");
@@ -141,10 +183,7 @@ ImuOffsetResult estimate_imu_offset(const io::SequenceSource& src, const ImuOffs
   if (!opt.config_path.empty()) io::load_odometry_config(opt.config_path, base);
   const FirstSeconds part(src, opt.seconds);
   std::filesystem::create_directories(out_dir);
-  std::vector<ImuOffsetTrial> trials;
   const auto trial = [&](double offset_ms) {
-    for (const auto& t : trials)
-      if (std::abs(t.offset_ms - offset_ms) < 1e-6) return;
     OdometryConfig c = base;
     c.imu.time_offset_ms = offset_ms;
     char name[64];
@@ -160,20 +199,9 @@ ImuOffsetResult estimate_imu_offset(const io::SequenceSource& src, const ImuOffs
       throw io::InputError(src.name(), "trial at " + std::string(name) + ": " + s.error);
     // The scans registered to a submap at their own tilt: the fallback and the scans with no
     // submap measure something else.
-    trials.push_back({offset_ms, s.rms_heading_innovation_deg, s.innovation_scans});
+    return ImuOffsetTrial{offset_ms, s.rms_heading_innovation_deg, s.innovation_scans};
   };
-  const int steps = static_cast<int>(std::floor(opt.max_offset_ms / opt.step_ms + 1e-9));
-  for (int i = -steps; i <= steps; ++i) trial(i * opt.step_ms);
-  // Refine at half the step on either side of the coarse minimum.
-  const auto coarse = std::min_element(
-      trials.begin(), trials.end(),
-      [](const auto& a, const auto& b) { return a.rms_innovation_deg < b.rms_innovation_deg; });
-  const double centre = coarse->offset_ms;
-  if (std::abs(centre) < opt.max_offset_ms - 1e-9) {
-    trial(centre - 0.5 * opt.step_ms);
-    trial(centre + 0.5 * opt.step_ms);
-  }
-  return fit_offset_minimum(trials, opt.step_ms);
+  return search_offset(trial, opt);
 }
 
 }  // namespace tiro::cli

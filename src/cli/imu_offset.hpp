@@ -1,11 +1,12 @@
 // The IMU-radar time offset of a recording (`tiro imu-offset`). tiro is run over the first
-// seconds of the recording with imu.time_offset_ms set to a grid of trial offsets; the offset at
+// seconds of the recording with imu.time_offset_ms set to trial offsets; the offset at
 // which the gyro's heading changes agree best with the registrations' (the smallest rms heading
 // innovation, what the pairs alone say against the IMU's prediction) is the estimate. A wrong
 // offset shows where the yaw rate changes, at a turn's entry and exit, where the gyro's interval
 // then covers another part of the turn than the radar's sweep.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -19,7 +20,11 @@ struct ImuOffsetOptions {
   double seconds = 120;        ///< of the recording to use (0 = all); it must hold some turns
   double max_offset_ms = 200;  ///< the coarse grid spans +- this
   double step_ms = 50;         ///< coarse step; the minimum is then refined at half of it
-  std::string config_path;     ///< odometry YAML on top of tiro's defaults (optional)
+  /// Every coarse step in +-max_offset_ms (11 runs at the defaults) instead of walking downhill
+  /// from 0 (5 runs for an offset within 25 ms of 0, one more per further step): for a cost
+  /// with more than one dip.
+  bool full_grid = false;
+  std::string config_path;  ///< odometry YAML on top of tiro's defaults (optional)
 };
 
 struct ImuOffsetTrial {
@@ -77,6 +82,12 @@ class ImuClockCheck {
 /// Vertex of the parabola fitted (least squares) to the squared costs of the trials nearest the
 /// smallest one; `rise_pct` is set from them. Needs 3 trials with distinct offsets.
 ImuOffsetResult fit_offset_minimum(std::vector<ImuOffsetTrial> trials, double step_ms);
+
+/// The trial offsets and the fit: `run_trial(offset_ms)` gives the rms heading innovation at an
+/// offset. Walks downhill from 0 in coarse steps (or tries the whole grid, opt.full_grid), then
+/// half a step either side of the best, and fits the minimum (fit_offset_minimum).
+ImuOffsetResult search_offset(const std::function<ImuOffsetTrial(double)>& run_trial,
+                              const ImuOffsetOptions& opt);
 
 /// Runs the trials (each a tiro run into out_dir/trial_<offset>) and fits the minimum. Throws
 /// InputError when the source has no IMU, ConfigError for a bad config.
