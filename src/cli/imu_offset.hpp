@@ -18,7 +18,7 @@ namespace tiro::cli {
 
 struct ImuOffsetOptions {
   double seconds = 120;        ///< of the recording to use (0 = all); it must hold some turns
-  double max_offset_ms = 200;  ///< the coarse grid spans +- this
+  double max_offset_ms = 200;  ///< the search stays within +- this
   double step_ms = 50;         ///< coarse step; the minimum is then refined at half of it
   /// Every coarse step in +-max_offset_ms (11 runs at the defaults) instead of walking downhill
   /// from 0 (5 runs for an offset within 25 ms of 0, one more per further step): for a cost

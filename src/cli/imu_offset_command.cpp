@@ -30,7 +30,7 @@ Runner add_imu_offset_command(CLI::App& app) {
       ->check(CLI::Range(5.0, 500.0));
   cmd->add_flag("--full-grid", a->opt.full_grid,
                 "try every coarse step in +-max (11 runs at the defaults) instead of walking "
-                "downhill from 0 (5-9 runs)");
+                "downhill from 0 (5-8 runs)");
   cmd->add_option("--out", a->out, "folder for the trial runs and imu_offset.json")->required();
   return [a]() {
     // A recording is cut to the first --seconds by the estimator; the simulator is told at once.
