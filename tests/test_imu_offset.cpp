@@ -53,6 +53,13 @@ TEST(ImuOffsetEstimate, FitRefusesAMinimumAtTheEndOfTheRangeOrAFlatCost) {
   EXPECT_NE(w.failure.find("does not rise"), std::string::npos) << w.failure;
 }
 
+TEST(ImuOffsetEstimate, TheLowestCostIsTheSmallestInnovationAndTheFirstOfEquals) {
+  const std::vector<cli::ImuOffsetTrial> trials = {
+      {0, 0.0200, 400}, {50, 0.0150, 400}, {-50, 0.0150, 400}, {100, 0.0300, 400}};
+  EXPECT_EQ(cli::lowest_cost(trials).offset_ms, 50);
+  EXPECT_EQ(&cli::lowest_cost(trials), &trials[1]);  // a reference into the trials, no copy
+}
+
 // The rms innovation of a trial when the mean squared innovation is a parabola (a floor of
 // 0.012 deg, rising 20 % at 50 ms) around `true_ms`, plus a narrow dip at `dip_ms`.
 cli::ImuOffsetTrial synthetic_trial(double offset_ms, double true_ms, double dip_ms = 1e9) {
@@ -98,10 +105,7 @@ TEST(ImuOffsetSearch, WalksDownhillFromZeroInFewerRunsThanTheGrid) {
       },
       opt);
   EXPECT_EQ(runs, 11);  // 9 coarse, 2 refined
-  const auto grid_best = std::min_element(
-      grid.trials.begin(), grid.trials.end(),
-      [](const auto& a, const auto& b) { return a.rms_innovation_deg < b.rms_innovation_deg; });
-  EXPECT_EQ(grid_best->offset_ms, -150);
+  EXPECT_EQ(cli::lowest_cost(grid.trials).offset_ms, -150);
 }
 
 // Scans whose heading innovation is k x the change of a wandering heading rate plus noise.

@@ -86,6 +86,12 @@ std::optional<std::string> ImuClockCheck::warning() const {
   return std::string(text);
 }
 
+const ImuOffsetTrial& lowest_cost(const std::vector<ImuOffsetTrial>& trials) {
+  return *std::min_element(trials.begin(), trials.end(), [](const auto& a, const auto& b) {
+    return a.rms_innovation_deg < b.rms_innovation_deg;
+  });
+}
+
 ImuOffsetResult fit_offset_minimum(std::vector<ImuOffsetTrial> trials, double step_ms) {
   ImuOffsetResult r;
   std::sort(trials.begin(), trials.end(),
@@ -95,10 +101,8 @@ ImuOffsetResult fit_offset_minimum(std::vector<ImuOffsetTrial> trials, double st
     r.failure = "fewer than 3 trial offsets";
     return r;
   }
-  const auto best = std::min_element(
-      trials.begin(), trials.end(),
-      [](const auto& a, const auto& b) { return a.rms_innovation_deg < b.rms_innovation_deg; });
-  if (best == trials.begin() || best + 1 == trials.end()) {
+  const ImuOffsetTrial* best = &lowest_cost(trials);
+  if (best == &trials.front() || best == &trials.back()) {
     r.failure = "the smallest heading innovation is at the end of the searched offsets";
     r.offset_ms = best->offset_ms;
     return r;
@@ -143,11 +147,6 @@ ImuOffsetResult search_offset(const std::function<ImuOffsetTrial(double)>& run_t
       if (std::abs(t.offset_ms - offset_ms) < 1e-6) return;
     trials.push_back(run_trial(offset_ms));
   };
-  const auto best = [&] {
-    return *std::min_element(trials.begin(), trials.end(), [](const auto& a, const auto& b) {
-      return a.rms_innovation_deg < b.rms_innovation_deg;
-    });
-  };
   const int steps = static_cast<int>(std::floor(opt.max_offset_ms / opt.step_ms + 1e-9));
   if (opt.full_grid) {
     for (int i = -steps; i <= steps; ++i) trial(i * opt.step_ms);
@@ -158,7 +157,7 @@ ImuOffsetResult search_offset(const std::function<ImuOffsetTrial(double)>& run_t
     for (int lo = -std::min(steps, 1), hi = std::min(steps, 1);;) {
       trial(lo * opt.step_ms);
       trial(hi * opt.step_ms);
-      const double at = best().offset_ms;
+      const double at = lowest_cost(trials).offset_ms;
       if (std::abs(at - hi * opt.step_ms) < 1e-6 && hi < steps)
         ++hi;
       else if (std::abs(at - lo * opt.step_ms) < 1e-6 && lo > -steps)
@@ -168,7 +167,7 @@ ImuOffsetResult search_offset(const std::function<ImuOffsetTrial(double)>& run_t
     }
   }
   // Refine at half the step on either side of the coarse minimum.
-  const double centre = best().offset_ms;
+  const double centre = lowest_cost(trials).offset_ms;
   if (std::abs(centre) < opt.max_offset_ms - 1e-9) {
     trial(centre - 0.5 * opt.step_ms);
     trial(centre + 0.5 * opt.step_ms);

@@ -79,6 +79,10 @@ class ImuClockCheck {
   double sx_ = 0, sy_ = 0, sxx_ = 0, syy_ = 0, sxy_ = 0;
 };
 
+/// The trial with the smallest rms heading innovation (the first of equals); `trials` must not
+/// be empty.
+const ImuOffsetTrial& lowest_cost(const std::vector<ImuOffsetTrial>& trials);
+
 /// Vertex of the parabola fitted (least squares) to the squared costs of the trials nearest the
 /// smallest one; `rise_pct` is set from them. Needs 3 trials with distinct offsets.
 ImuOffsetResult fit_offset_minimum(std::vector<ImuOffsetTrial> trials, double step_ms);
