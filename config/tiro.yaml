@@ -17,6 +17,7 @@ imu:
   accel_window_s: 1                # s, window of registered positions for the along-track acceleration
   velocity_gain: 0.3               # 1 = the paper's prior; < 1 = accelerometer-carried velocity filter, pulled by each registration by this gain
   velocity_huber_m_s: 0.3          # m/s, cap on a registration's pull in the velocity filter
+  velocity_at_imu: false           # the filter carries the IMU's velocity, not the radar's (experimental; see ImuConfig)
   transition_tilt_deg: 0           # deg, > 0: tilt turning more than this per window = a ramp's foot or crest: translation from the prior + accelerometer (experimental)
   transition_window_s: 1           # s, window of that tilt change
   transition_lookback_s: 0         # s, > 0: a transition restarts from a fit of the positions registered over this span (vehicle frame); 0 = mean of the last 1.5 s of scan pairs

@@ -329,6 +329,10 @@ struct CrestRun {
   /// Mean horizontal error of the body's step from the previous scan (each in the previous body
   /// frame, estimate against truth) over the scans in a tilt transition.
   double transition_step_error_m = 0;
+  /// The same over the scans whose translation leaned on the prior (young_submap_scans), and
+  /// how many there were.
+  double leaned_step_error_m = 0;
+  int leaned = 0;
 };
 CrestRun run_quarry(unsigned seed, double duration_s,
                     const std::function<void(OdometryConfig&)>& tweak) {
@@ -338,7 +342,7 @@ CrestRun run_quarry(unsigned seed, double duration_s,
   OdometryConfig cfg;
   tweak(cfg);
   std::vector<StampedPose> poses;
-  std::vector<bool> in_transition;
+  std::vector<bool> in_transition, leaned;
   CrestRun run;
   double transition_from_s = -1;
   stream_sim(sim, cfg, [&](const ScanResult& r) {
@@ -353,6 +357,7 @@ CrestRun run_quarry(unsigned seed, double duration_s,
     if (r.diag.status != ScanStatus::kImuNotReady) {
       poses.push_back(r.pose);
       in_transition.push_back(r.diag.tilt_transition);
+      leaned.push_back(r.diag.young_submap_prior);
     }
   });
   const auto truth = [&](const StampedPose& p) { return truth_at(sim, p); };
@@ -371,14 +376,22 @@ CrestRun run_quarry(unsigned seed, double duration_s,
     run.tilt_error_max_deg = std::max(run.tilt_error_max_deg, e_deg);
   }
   run.tilt_error_rms_deg = std::sqrt(sum_sq / double(poses.size()));
-  double step_error_sum_m = 0;
-  for (std::size_t k = 1; k < poses.size(); ++k) {
-    if (!in_transition[k]) continue;
-    const Eigen::Vector3d e = displacement_in(poses[k - 1].T_world_body, poses[k].T_world_body) -
-                              displacement_in(truth(poses[k - 1]), truth(poses[k]));
-    step_error_sum_m += e.head<2>().norm();
-  }
-  if (run.transitions > 0) run.transition_step_error_m = step_error_sum_m / run.transitions;
+  // Mean horizontal error of the body's step over the scans `selected` marks, and their count.
+  const auto mean_step_error_m = [&](const std::vector<bool>& selected, int& count) {
+    double sum_m = 0;
+    count = 0;
+    for (std::size_t k = 1; k < poses.size(); ++k) {
+      if (!selected[k]) continue;
+      const Eigen::Vector3d e = displacement_in(poses[k - 1].T_world_body, poses[k].T_world_body) -
+                                displacement_in(truth(poses[k - 1]), truth(poses[k]));
+      sum_m += e.head<2>().norm();
+      ++count;
+    }
+    return count > 0 ? sum_m / count : 0.0;
+  };
+  int carried = 0;
+  run.transition_step_error_m = mean_step_error_m(in_transition, carried);
+  run.leaned_step_error_m = mean_step_error_m(leaned, run.leaned);
   const auto height_error_m = [&](double t_s) {
     const auto& p =
         *std::min_element(poses.begin(), poses.end(), [&](const auto& l, const auto& r) {
@@ -502,6 +515,28 @@ TEST(TiltTransition, CarriesTheVelocityOverTheCrestOfARamp) {
   EXPECT_EQ(off.transitions, 0);
   EXPECT_GT(on.transitions, 3);
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
+}
+
+TEST(VelocityFilter, CarriesTheImusVelocityWhenAskedAndTheLeanedStepsFollowIt) {
+  // imu.velocity_at_imu: the accelerometer's velocity changes are the IMU's. Added to the
+  // radar's velocity (the default), they miss the radar's swing about the IMU wherever the
+  // pitch changes (on tiro's vehicle the radar is 1.3 m from the IMU). The scans that lean on
+  // the prior (young_submap_scans 1) show the prior itself: their steps against the truth's.
+  const auto tweak = [](bool at_imu) {
+    return [at_imu](OdometryConfig& c) {
+      c.submaps.young_submap_scans = 1;
+      c.imu.velocity_at_imu = at_imu;
+    };
+  };
+  const auto radar = run_quarry(3, 140, tweak(false));
+  const auto imu = run_quarry(3, 140, tweak(true));
+  std::printf(
+      "scans leaned on the prior: %d, step error %.4f m (radar's velocity); %d, %.4f m "
+      "(the IMU's)\n",
+      radar.leaned, radar.leaned_step_error_m, imu.leaned, imu.leaned_step_error_m);
+  ASSERT_GT(radar.leaned, 20);
+  ASSERT_GT(imu.leaned, 20);
+  EXPECT_LT(imu.leaned_step_error_m, radar.leaned_step_error_m);
 }
 
 TEST(TiltTransition, RestartVelocityFromAFitOfThePositionsOnARollingFloor) {

@@ -1086,12 +1086,17 @@ void Odometry::update_submaps(ScanState& s, ScanDiagnostics& d) {
       const bool plausible = s.imu_dv.norm() <= cfg_.imu.velocity_max_accel_m_s2 * dt;
       if (s.in_transition && s.imu_gap_s == 0 && plausible) {
         velocity_world_ += s.imu_dv;  // the registration's translation was the prior's
-      } else if (velocity_filter() && velocity_known_ && s.imu_gap_s == 0 && plausible) {
+      } else if (velocity_filter() && velocity_known_ && s.imu_gap_s == 0 && plausible &&
+                 (!cfg_.imu.velocity_at_imu || velocity_point_in_radar_ == imu_in_radar())) {
         const Eigen::Vector3d v_imu = velocity_world_ + s.imu_dv;
         const Eigen::Vector3d innovation = v_registered - v_imu;
         const double cap = cfg_.imu.velocity_huber_m_s;
         const double w = cap > 0 && innovation.norm() > cap ? cap / innovation.norm() : 1.0;
         velocity_world_ = v_imu + cfg_.imu.velocity_gain * w * innovation;
+      } else if (velocity_filter() && cfg_.imu.velocity_at_imu) {
+        // The accelerometer's velocity changes are the IMU's: so is the velocity they add to.
+        velocity_world_ = registered_velocity_world_;
+        velocity_point_in_radar_ = imu_in_radar();
       } else {
         velocity_world_ = (s.T_est.translation() - T_world_radar_.translation()) / dt;
         velocity_point_in_radar_.setZero();

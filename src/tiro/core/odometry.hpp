@@ -154,6 +154,19 @@ struct ImuConfig {
   /// 1 = the paper's prior. Madgwick attitude only (gyro-prior and radar-only keep the paper's
   /// prior). 0.05..1.
   double velocity_gain = 0.3;
+  /// Whose velocity the filter (velocity_gain < 1) carries. The accelerometer's velocity changes
+  /// it adds are the IMU's; with false (default) the velocity they are added to is the radar's,
+  /// measured on its registered positions, which differs from the IMU's by the lever's swing
+  /// (the radar is 0.66 m from the IMU in the independent world, 1.3 m on tiro's vehicle). Over
+  /// the independent ditch's crest (pitch rate 1 rad/s) that put +0.4-0.5 m/s into the prior
+  /// within a second. true carries the IMU's velocity (its registered positions) and turns the
+  /// radar about it, as a tilt transition does. Off by default because without the transition
+  /// guard it loses the ditch (KITTI 2-D median of seeds 2, 3, 9: 0.46 -> 0.62 %): the
+  /// registrations over the crest stall and the too-fast prior had pulled them forward. With
+  /// the guard (transition_tilt_deg 3) it keeps the ditch's 0.46 % (0.70 % with the guard
+  /// alone) and takes the independent quarries 0.68 / 0.76 -> 0.40 / 0.46 % (docs/benchmark.md,
+  /// session 32). EXPERIMENTAL.
+  bool velocity_at_imu = false;
   /// Innovation (registered minus IMU-carried velocity) beyond which a registration's pull is
   /// capped, m/s. Default 0.3: the registered velocity of one sweep jitters by about 0.2 m/s
   /// (a few centimetres over 0.25 s), while a real speed change the accelerometer missed grows

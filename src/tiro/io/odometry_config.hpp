@@ -37,6 +37,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("accel_lowpass_s", c.imu.accel_lowpass_s);
     s.field("velocity_gain", c.imu.velocity_gain);
     s.field("velocity_huber_m_s", c.imu.velocity_huber_m_s);
+    s.field("velocity_at_imu", c.imu.velocity_at_imu);
     s.field("transition_tilt_deg", c.imu.transition_tilt_deg);
     s.field("transition_window_s", c.imu.transition_window_s);
     s.field("transition_lookback_s", c.imu.transition_lookback_s);
