@@ -376,22 +376,23 @@ CrestRun run_quarry(unsigned seed, double duration_s,
     run.tilt_error_max_deg = std::max(run.tilt_error_max_deg, e_deg);
   }
   run.tilt_error_rms_deg = std::sqrt(sum_sq / double(poses.size()));
-  // Mean horizontal error of the body's step over the scans `selected` marks, and their count.
-  const auto mean_step_error_m = [&](const std::vector<bool>& selected, int& count) {
+  // Mean horizontal error of the body's step over the scans `selected` marks (each after the
+  // first pose), and how many those were.
+  const auto mean_step_error_m = [&](const std::vector<bool>& selected, int* count = nullptr) {
     double sum_m = 0;
-    count = 0;
+    int n = 0;
     for (std::size_t k = 1; k < poses.size(); ++k) {
       if (!selected[k]) continue;
       const Eigen::Vector3d e = displacement_in(poses[k - 1].T_world_body, poses[k].T_world_body) -
                                 displacement_in(truth(poses[k - 1]), truth(poses[k]));
       sum_m += e.head<2>().norm();
-      ++count;
+      ++n;
     }
-    return count > 0 ? sum_m / count : 0.0;
+    if (count) *count = n;
+    return n > 0 ? sum_m / n : 0.0;
   };
-  int carried = 0;
-  run.transition_step_error_m = mean_step_error_m(in_transition, carried);
-  run.leaned_step_error_m = mean_step_error_m(leaned, run.leaned);
+  run.transition_step_error_m = mean_step_error_m(in_transition);
+  run.leaned_step_error_m = mean_step_error_m(leaned, &run.leaned);
   const auto height_error_m = [&](double t_s) {
     const auto& p =
         *std::min_element(poses.begin(), poses.end(), [&](const auto& l, const auto& r) {
@@ -717,13 +718,16 @@ TEST(Attitude, RecoveryAfterAnImuGapAveragesOutTheVehicleAcceleration) {
   EXPECT_LT(rms_deg, 1.0);
 }
 
-// The gap sweep's 2 s IMU gap on tiro's winter quarry seed 3, from 57.565 s: true for the IMU
-// samples outside it (stream_sim's keep_imu).
+// A 2 s IMU gap from gap_from_s (after the first IMU sample): true for the IMU samples outside
+// it (stream_sim's keep_imu).
+std::function<bool(std::int64_t)> outside_a_gap(const sim::Simulator& sim, double gap_from_s) {
+  const std::int64_t from_us = sim.imu().front().t_us + std::llround(gap_from_s * 1e6);
+  return [from_us](std::int64_t t_us) { return t_us < from_us || t_us > from_us + 2'000'000; };
+}
+
+// The gap sweep's 2 s IMU gap on tiro's winter quarry seed 3, from 57.565 s.
 std::function<bool(std::int64_t)> outside_the_seed3_gap(const sim::Simulator& sim) {
-  const std::int64_t t_start_us = sim.imu().front().t_us;
-  return [t_start_us](std::int64_t t_us) {
-    return t_us < t_start_us + 57'565'000 || t_us > t_start_us + 59'565'000;
-  };
+  return outside_a_gap(sim, 57.565);
 }
 
 sim::SimulatorConfig quarry_seed3_first_120s() {
@@ -732,21 +736,21 @@ sim::SimulatorConfig quarry_seed3_first_120s() {
   return c;
 }
 
-// Horizontal displacement error from 55 s to the end, in the vehicle's frame at 55 s, with the
-// seed-3 gap cut out of the IMU; on_scan sees every scan from 55 s on.
-double displacement_error_over_the_seed3_gap_m(
-    const sim::Simulator& sim, const OdometryConfig& cfg,
-    const std::function<void(const ScanResult&)>& on_scan = {}) {
+// Horizontal displacement error from from_s to the end, in the vehicle's frame at from_s, with
+// a 2 s gap from gap_from_s cut out of the IMU; on_scan sees every scan from from_s on.
+double displacement_error_over_a_gap_m(const sim::Simulator& sim, const OdometryConfig& cfg,
+                                       double gap_from_s, double from_s,
+                                       const std::function<void(const ScanResult&)>& on_scan = {}) {
   const std::int64_t t_start_us = sim.imu().front().t_us;
   std::vector<StampedPose> poses;
   stream_sim(
       sim, cfg,
       [&](const ScanResult& r) {
-        if (r.pose.t_s * 1e6 < double(t_start_us) + 55e6) return;
+        if (r.pose.t_s * 1e6 < double(t_start_us) + from_s * 1e6) return;
         poses.push_back(r.pose);
         if (on_scan) on_scan(r);
       },
-      outside_the_seed3_gap(sim));
+      outside_a_gap(sim, gap_from_s));
   if (poses.size() < 2) return 1e9;
   const auto& a = poses.front();
   const auto& b = poses.back();
@@ -754,6 +758,13 @@ double displacement_error_over_the_seed3_gap_m(
           displacement_in(truth_at(sim, a), truth_at(sim, b)))
       .head<2>()
       .norm();
+}
+
+// The same over the seed-3 gap, from 55 s.
+double displacement_error_over_the_seed3_gap_m(
+    const sim::Simulator& sim, const OdometryConfig& cfg,
+    const std::function<void(const ScanResult&)>& on_scan = {}) {
+  return displacement_error_over_a_gap_m(sim, cfg, 57.565, 55, on_scan);
 }
 
 TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
@@ -825,6 +836,30 @@ TEST(VelocityFilter, TheTiltAidKeepsItFromRunningAwayAfterAnImuGap) {
               unaided_m);
   EXPECT_LT(aided_m, 3.0);
   EXPECT_LT(aided_m, 0.5 * unaided_m);
+}
+
+TEST(TiltTransition, WaitsAfterAnImuGapForTheTiltAid) {
+  // imu.transition_gap_wait_s: a 2 s IMU gap at 76.845 s on tiro's winter quarry seed 1 (one of
+  // the gap sweep's, scripts/diagnostics/imu_gap_sweep.py) leaves about 2 deg of pitch error,
+  // under the reset's threshold. With the guard and velocity_at_imu on, each transition in the
+  // next seconds carried that leak of gravity (the carried speed 1 m/s too fast; KITTI 2-D 7.03 %
+  // against 0.71 % gapless on the recorded session, 0.78 % with the wait).
+  auto sim_cfg = sim::make_simulator_config("quarry", "winter", 1);
+  sim_cfg.max_duration_s = 100;
+  const sim::Simulator sim(sim_cfg);
+  const auto displacement_error_m = [&](double wait_s) {
+    OdometryConfig cfg;
+    cfg.imu.transition_tilt_deg = 3;
+    cfg.imu.velocity_at_imu = true;
+    cfg.imu.transition_gap_wait_s = wait_s;
+    return displacement_error_over_a_gap_m(sim, cfg, 76.845, 75);
+  };
+  const double waited_m = displacement_error_m(10), unwaited_m = displacement_error_m(0);
+  std::printf(
+      "displacement error 75-100 s over a 2 s IMU gap at 76.8 s, guard on: %.2f m with "
+      "the wait, %.2f m without\n",
+      waited_m, unwaited_m);
+  EXPECT_LT(waited_m, 0.5 * unwaited_m);
 }
 
 TEST(YoungSubmaps, AreNotLeanedOnWhileTheRegistrationsDisagreeWithThePrior) {

@@ -629,6 +629,14 @@ bool Odometry::carry_over_gap(ScanState& s, bool was_in) {
   return true;
 }
 
+// imu.transition_gap_wait_s: until when the guard stands aside after the last IMU gap and the
+// recovery of its tilt reset (0 without a gap).
+std::int64_t Odometry::guard_waits_until_us() const {
+  if (gaps_ == 0) return 0;
+  const auto wait_us = static_cast<std::int64_t>(cfg_.imu.transition_gap_wait_s * 1e6);
+  return std::max(gap_end_us_, recovery_end_us_) + wait_us;
+}
+
 // Tilt transition test (imu.transition_tilt_deg): how far the body's up axis turned over the
 // last transition_window_s. On entering a transition the registrations of that window are
 // suspect (they see terrain that moves with the vehicle), so the velocity restarts from the one
@@ -643,7 +651,10 @@ void Odometry::enter_transition(ScanState& s) {
   // (imu.recovery_average_s; it turns without the vehicle tilting), and not while the gyro
   // bias is unknown (a moving start before its first rest: 2 deg of roll error left the guard
   // at 4.77 % KITTI 2-D on the moving-start reliability run, 0.79 % without it).
-  if (!transition_guard() || !have_pose_ || !velocity_known_ || recovering_ || bias_pending_)
+  // Nor for imu.transition_gap_wait_s after an IMU gap: a tilt error the gap left leaks gravity
+  // into the accelerometer that would carry the velocity.
+  if (!transition_guard() || !have_pose_ || !velocity_known_ || recovering_ || bias_pending_ ||
+      s.t0_us < guard_waits_until_us())
     return;
   const auto window_us = static_cast<std::int64_t>(c.transition_window_s * 1e6);
   // An IMU gap in the window makes its tilt change a bridged guess (in a turn it looks like a

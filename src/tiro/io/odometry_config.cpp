@@ -115,6 +115,8 @@ void validate(const OdometryConfig& c) {
       "imu.transition_lookback_s must be 0 or in 0.5..10");
   req(c.imu.transition_max_s >= 0 && c.imu.transition_max_s <= 60,
       "imu.transition_max_s must be in 0..60");
+  req(c.imu.transition_gap_wait_s >= 0 && c.imu.transition_gap_wait_s <= 60,
+      "imu.transition_gap_wait_s must be in 0..60");
   req(c.imu.velocity_max_accel_m_s2 >= 0.5 && c.imu.velocity_max_accel_m_s2 <= 20,
       "imu.velocity_max_accel_m_s2 must be in 0.5..20");
   req(c.imu.madgwick_beta >= 0 && c.imu.madgwick_beta <= 10, "imu.madgwick_beta must be in 0..10");

@@ -42,6 +42,7 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("transition_window_s", c.imu.transition_window_s);
     s.field("transition_lookback_s", c.imu.transition_lookback_s);
     s.field("transition_max_s", c.imu.transition_max_s);
+    s.field("transition_gap_wait_s", c.imu.transition_gap_wait_s);
     s.field("velocity_max_accel_m_s2", c.imu.velocity_max_accel_m_s2);
     s.field("max_static_gyro_std_rad_s", c.imu.max_static_gyro_std_rad_s);
     s.field("max_static_accel_std_m_s2", c.imu.max_static_accel_std_m_s2);
