@@ -22,7 +22,7 @@ imu:
   transition_window_s: 1           # s, window of that tilt change
   transition_lookback_s: 0         # s, > 0: a transition restarts from a fit of the positions registered over this span (vehicle frame); 0 = mean of the last 1.5 s of scan pairs
   transition_max_s: 2.5            # s, longest a transition carries the velocity; then the registration until the tilt steadies (0 = no limit)
-  transition_gap_wait_s: 10        # s, after an IMU gap (and its tilt reset's recovery) the guard waits this long: the tilt error a gap leaves leaks gravity into what it carries
+  transition_gap_wait_s: 10        # s, after an IMU gap (and its tilt reset's recovery) transitions carry constant velocity this long: the tilt error a gap leaves leaks gravity into the accelerometer
   velocity_max_accel_m_s2: 2       # m/s^2, larger accelerometer readings are not believed (attitude off)
   max_static_gyro_std_rad_s: 0.02  # warn when the "static" window moved
   max_static_accel_std_m_s2: 0.15  # rest test on the accelerometer (moving-start detection)

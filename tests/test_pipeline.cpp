@@ -843,7 +843,9 @@ TEST(TiltTransition, WaitsAfterAnImuGapForTheTiltAid) {
   // the gap sweep's, scripts/diagnostics/imu_gap_sweep.py) leaves about 2 deg of pitch error,
   // under the reset's threshold. With the guard and velocity_at_imu on, each transition in the
   // next seconds carried that leak of gravity (the carried speed 1 m/s too fast; KITTI 2-D 7.03 %
-  // against 0.71 % gapless on the recorded session, 0.78 % with the wait).
+  // against 0.71 % gapless on the recorded session). For the wait the transitions carry their
+  // velocity unchanged: 1.09 %. Measured here: 0.80 m against 6.88 m (0.16 m with the guard
+  // standing aside for the wait instead, which lost over the sweep's other gaps).
   auto sim_cfg = sim::make_simulator_config("quarry", "winter", 1);
   sim_cfg.max_duration_s = 100;
   const sim::Simulator sim(sim_cfg);

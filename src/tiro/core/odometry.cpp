@@ -622,6 +622,7 @@ bool Odometry::carry_over_gap(ScanState& s, bool was_in) {
     if (!pair_velocity_before(end_us, previous_gap_end_us_, false, v_b)) return false;
     velocity_world_ = v_b + (imu_dv_at(t_prev_us_) - imu_dv_at(end_us));
     velocity_point_in_radar_.setZero();
+    transition_without_accel_ = false;
     transition_start_us_ = s.t0_us;
   }
   carrying_gap_ = true;
@@ -629,8 +630,8 @@ bool Odometry::carry_over_gap(ScanState& s, bool was_in) {
   return true;
 }
 
-// imu.transition_gap_wait_s: until when the guard stands aside after the last IMU gap and the
-// recovery of its tilt reset (0 without a gap).
+// imu.transition_gap_wait_s: until when a transition carries its velocity without the
+// accelerometer after the last IMU gap and the recovery of its tilt reset (0 without a gap).
 std::int64_t Odometry::guard_waits_until_us() const {
   if (gaps_ == 0) return 0;
   const auto wait_us = static_cast<std::int64_t>(cfg_.imu.transition_gap_wait_s * 1e6);
@@ -651,11 +652,11 @@ void Odometry::enter_transition(ScanState& s) {
   // (imu.recovery_average_s; it turns without the vehicle tilting), and not while the gyro
   // bias is unknown (a moving start before its first rest: 2 deg of roll error left the guard
   // at 4.77 % KITTI 2-D on the moving-start reliability run, 0.79 % without it).
-  // Nor for imu.transition_gap_wait_s after an IMU gap: a tilt error the gap left leaks gravity
-  // into the accelerometer that would carry the velocity.
-  if (!transition_guard() || !have_pose_ || !velocity_known_ || recovering_ || bias_pending_ ||
-      s.t0_us < guard_waits_until_us())
+  if (!transition_guard() || !have_pose_ || !velocity_known_ || recovering_ || bias_pending_)
     return;
+  // For imu.transition_gap_wait_s after an IMU gap a tilt error the gap left would leak gravity
+  // into the accelerometer: the velocity is carried unchanged.
+  const bool blind = s.t0_us < guard_waits_until_us();
   const auto window_us = static_cast<std::int64_t>(c.transition_window_s * 1e6);
   // An IMU gap in the window makes its tilt change a bridged guess (in a turn it looks like a
   // transition); the velocity before the window is measured after the gap (below).
@@ -688,8 +689,9 @@ void Odometry::enter_transition(ScanState& s) {
   if (!measured) return;
   const double t_bp = double(t_prev_us_ - end_us) * 1e-6;
   const Eigen::Vector3d dv = imu_dv_at(t_prev_us_) - imu_dv_at(end_us);
-  if (dv.norm() > c.velocity_max_accel_m_s2 * std::max(t_bp, 1e-3)) return;
-  velocity_world_ = v_b + dv;
+  if (!blind && dv.norm() > c.velocity_max_accel_m_s2 * std::max(t_bp, 1e-3)) return;
+  velocity_world_ = blind ? v_b : Eigen::Vector3d(v_b + dv);
+  transition_without_accel_ = blind;
   velocity_point_in_radar_ = imu_in_radar();
   transition_start_us_ = s.t0_us;
   s.in_transition = in_transition_ = true;
@@ -703,7 +705,8 @@ void Odometry::predict(ScanState& s) const {
   s.T_pred.linear() = R_world_radar(s.t0_us);
   if (have_pose_) {
     const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
-    if (velocity_filter() || s.in_transition) s.imu_dv = imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_);
+    if ((velocity_filter() || s.in_transition) && !(s.in_transition && transition_without_accel_))
+      s.imu_dv = imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_);
     // The point the velocity belongs to moves with it; the radar turns about that point with
     // the attitude (a lever's swing, for the IMU's velocity).
     const Eigen::Vector3d& r = velocity_point_in_radar_;

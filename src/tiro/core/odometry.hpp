@@ -201,7 +201,7 @@ struct ImuConfig {
   /// The carried velocity is the IMU's, and the prediction turns the radar about the IMU through
   /// the lever. Over 27 sessions the KITTI 2-D medians are 0.65 % (tiro quarry), 0.65 % (ditch)
   /// and 0.48 % (independent quarry), against the default's 0.92, 0.69 and 0.82 % (session 22).
-  /// After an IMU gap it waits transition_gap_wait_s. 0..45.
+  /// After an IMU gap it carries without the accelerometer for transition_gap_wait_s. 0..45.
   double transition_tilt_deg = 0.0;
   /// Span over which the tilt change of transition_tilt_deg is measured, s. Default 1 (the
   /// value measured with 3 deg). 0.1..5.
@@ -234,15 +234,16 @@ struct ImuConfig {
   /// independent quarries 0.50 -> 0.64 % (summer) and 0.65 -> 0.68 % (winter); docs/benchmark.md,
   /// session 13. 0 = no limit. 0..60.
   double transition_max_s = 2.5;
-  /// After an IMU gap (and the recovery of a tilt reset), the guard does not engage for this
-  /// many seconds, s. Why: the tilt error a gap can leave (1-3 deg under recovery_tilt_deg) leaks
-  /// 0.17 m/s^2 of gravity per degree into the accelerometer that carries a transition's
-  /// velocity, and nothing removes it before the tilt aid's first window after the gap is in.
-  /// On tiro's quarry winter s1 with a 2 s gap at 76.8 s, 2 deg of pitch error was left and the
-  /// carried speed ran 1 m/s fast for 10 s (KITTI 2-D 7.03 % against 0.71 % gapless, guard and
-  /// velocity_at_imu on). Over 36 gaps (imu_gap_sweep.py, tiro quarry s1-3, independent ditch
-  /// s1-3, session 33) the worst ratio to the gapless run went 9.84 -> 3.78 and the median 0.97
-  /// -> 1.12 % (the default without the guard: 0.91 %, worst ratio 2.84). Default 10, the tilt
+  /// For this many seconds after an IMU gap (and the recovery of a tilt reset), a transition
+  /// carries the velocity it restarts from unchanged, without the accelerometer, s. Why: the tilt
+  /// error a gap can leave (1-3 deg under recovery_tilt_deg) leaks 0.17 m/s^2 of gravity per
+  /// degree into the accelerometer, and nothing removes it before the tilt aid's first window
+  /// after the gap is in. On tiro's quarry winter s1 with a 2 s gap at 76.8 s, 2 deg of pitch
+  /// error was left and the carried speed ran 1 m/s fast for 10 s (KITTI 2-D 7.03 % against
+  /// 0.71 % gapless, guard and velocity_at_imu on; 1.09 % with this). Over 36 gaps
+  /// (imu_gap_sweep.py, tiro quarry s1-3, independent ditch s1-3, session 33) the median went
+  /// 0.97 -> 0.88 % and the worst ratio to the gapless run 9.84 -> 3.75 (the default without the
+  /// guard: 0.91 %, 2.84; the guard standing aside instead: 1.12 %, 3.78). Default 10, the tilt
   /// aid's window (tilt_aid_window_s). 0..60.
   double transition_gap_wait_s = 10.0;
   /// A static window whose gyro std exceeds this (rad/s) raises a warning: it was not static.
@@ -599,9 +600,10 @@ class Odometry : public OdometryMethod {
   };
   std::deque<PastScan> past_scans_;
   bool in_transition_ = false;
-  std::int64_t transition_start_us_ = 0;  ///< when the current transition began
-  bool carrying_gap_ = false;             ///< the scans over an IMU gap (gap_prior_translation)
-  bool carry_expired_ = false;            ///< imu.transition_max_s ran out; wait for a steady tilt
+  std::int64_t transition_start_us_ = 0;   ///< when the current transition began
+  bool carrying_gap_ = false;              ///< the scans over an IMU gap (gap_prior_translation)
+  bool transition_without_accel_ = false;  ///< imu.transition_gap_wait_s: constant velocity
+  bool carry_expired_ = false;             ///< imu.transition_max_s ran out; wait for a steady tilt
   double gravity_m_s2_ = 9.80665;  ///< |specific force| at rest (static window), else standard
   /// Along-track acceleration from successive registered velocities (odometry world frame).
   Eigen::Vector3d accel_along_track_world_ = Eigen::Vector3d::Zero();
