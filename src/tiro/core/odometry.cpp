@@ -632,7 +632,7 @@ bool Odometry::carry_over_gap(ScanState& s, bool was_in) {
 
 // imu.transition_gap_wait_s: until when a transition carries its velocity without the
 // accelerometer after the last IMU gap and the recovery of its tilt reset (0 without a gap).
-std::int64_t Odometry::guard_waits_until_us() const {
+std::int64_t Odometry::accel_untrusted_until_us() const {
   if (gaps_ == 0) return 0;
   const auto wait_us = static_cast<std::int64_t>(cfg_.imu.transition_gap_wait_s * 1e6);
   return std::max(gap_end_us_, recovery_end_us_) + wait_us;
@@ -656,7 +656,7 @@ void Odometry::enter_transition(ScanState& s) {
     return;
   // For imu.transition_gap_wait_s after an IMU gap a tilt error the gap left would leak gravity
   // into the accelerometer: the velocity is carried unchanged.
-  const bool blind = s.t0_us < guard_waits_until_us();
+  const bool without_accel = s.t0_us < accel_untrusted_until_us();
   const auto window_us = static_cast<std::int64_t>(c.transition_window_s * 1e6);
   // An IMU gap in the window makes its tilt change a bridged guess (in a turn it looks like a
   // transition); the velocity before the window is measured after the gap (below).
@@ -689,9 +689,9 @@ void Odometry::enter_transition(ScanState& s) {
   if (!measured) return;
   const double t_bp = double(t_prev_us_ - end_us) * 1e-6;
   const Eigen::Vector3d dv = imu_dv_at(t_prev_us_) - imu_dv_at(end_us);
-  if (!blind && dv.norm() > c.velocity_max_accel_m_s2 * std::max(t_bp, 1e-3)) return;
-  velocity_world_ = blind ? v_b : Eigen::Vector3d(v_b + dv);
-  transition_without_accel_ = blind;
+  if (!without_accel && dv.norm() > c.velocity_max_accel_m_s2 * std::max(t_bp, 1e-3)) return;
+  velocity_world_ = without_accel ? v_b : Eigen::Vector3d(v_b + dv);
+  transition_without_accel_ = without_accel;
   velocity_point_in_radar_ = imu_in_radar();
   transition_start_us_ = s.t0_us;
   s.in_transition = in_transition_ = true;

@@ -509,7 +509,7 @@ class Odometry : public OdometryMethod {
   /// imu.gap_prior_translation: marks the scan a transition while it lies over an IMU gap.
   bool carry_over_gap(ScanState& s, bool was_in);
   bool transition_guard() const;  ///< imu.transition_tilt_deg is on (Madgwick only)
-  std::int64_t guard_waits_until_us() const;
+  std::int64_t accel_untrusted_until_us() const;
   /// imu.unknown_bias_gain: the tilt part of a gyro bias the static window could not see.
   void learn_tilt_bias(const Eigen::Vector3d& up_imu, const Eigen::Vector3d& gravity_imu,
                        double dt_s);
