@@ -838,7 +838,7 @@ TEST(VelocityFilter, TheTiltAidKeepsItFromRunningAwayAfterAnImuGap) {
   EXPECT_LT(aided_m, 0.5 * unaided_m);
 }
 
-TEST(TiltTransition, WaitsAfterAnImuGapForTheTiltAid) {
+TEST(TiltTransition, CarriesConstantVelocityAfterAnImuGap) {
   // imu.transition_gap_wait_s: a 2 s IMU gap at 76.845 s on tiro's winter quarry seed 1 (one of
   // the gap sweep's, scripts/diagnostics/imu_gap_sweep.py) leaves about 2 deg of pitch error,
   // under the reset's threshold. With the guard and velocity_at_imu on, each transition in the

@@ -705,7 +705,8 @@ void Odometry::predict(ScanState& s) const {
   s.T_pred.linear() = R_world_radar(s.t0_us);
   if (have_pose_) {
     const double dt = double(s.t0_us - t_prev_us_) * 1e-6;
-    if ((velocity_filter() || s.in_transition) && !(s.in_transition && transition_without_accel_))
+    // A transition carries the accelerometer unless it began in the wait after an IMU gap.
+    if (s.in_transition ? !transition_without_accel_ : velocity_filter())
       s.imu_dv = imu_dv_at(s.t0_us) - imu_dv_at(t_prev_us_);
     // The point the velocity belongs to moves with it; the radar turns about that point with
     // the attitude (a lever's swing, for the IMU's velocity).
