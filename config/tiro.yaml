@@ -20,7 +20,8 @@ imu:
   velocity_at_imu: false           # the filter carries the IMU's velocity, not the radar's (experimental; see ImuConfig)
   transition_tilt_deg: 0           # deg, > 0: tilt turning more than this per window = a ramp's foot or crest: translation from the prior + accelerometer (experimental)
   transition_window_s: 1           # s, window of that tilt change
-  transition_lookback_s: 0         # s, > 0: a transition restarts from a fit of the positions registered over this span (vehicle frame); 0 = mean of the last 1.5 s of scan pairs
+  transition_lookback_s: 0         # s, > 0: a transition restarts from a fit of the positions registered over this span; 0 = mean of the last 1.5 s of scan pairs
+  transition_fit_frame: vehicle    # world (velocity changed by the accelerometer) | vehicle (constant in the vehicle's frame): the fit's model
   transition_max_s: 2.5            # s, longest a transition carries the velocity; then the registration until the tilt steadies (0 = no limit)
   transition_gap_wait_s: 10        # s, after an IMU gap (and its tilt reset's recovery) transitions carry constant velocity this long: the tilt error a gap leaves leaks gravity into the accelerometer
   velocity_max_accel_m_s2: 2       # m/s^2, larger accelerometer readings are not believed (attitude off)

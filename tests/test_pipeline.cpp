@@ -427,12 +427,15 @@ CrestRun run_over_the_crest(const std::function<void(OdometryConfig&)>& tweak) {
 }
 
 // The transition guard as measured (3 deg over 1 s), with its longest carry and its lookback.
-std::function<void(OdometryConfig&)> transition_guard(double max_s, double lookback_s) {
-  return [max_s, lookback_s](OdometryConfig& c) {
+// The fit is the vehicle-frame one these tests were written for (session 19).
+std::function<void(OdometryConfig&)> transition_guard(
+    double max_s, double lookback_s, TransitionFitFrame frame = TransitionFitFrame::kVehicle) {
+  return [max_s, lookback_s, frame](OdometryConfig& c) {
     c.imu.transition_tilt_deg = 3;
     c.imu.transition_window_s = 1.0;
     c.imu.transition_max_s = max_s;
     c.imu.transition_lookback_s = lookback_s;
+    c.imu.transition_fit_frame = frame;
   };
 }
 
@@ -555,6 +558,24 @@ TEST(TiltTransition, RestartVelocityFromAFitOfThePositionsOnARollingFloor) {
               pairs.displacement_error_m, fitted.displacement_error_m);
   EXPECT_GT(fitted.transitions, 10);
   EXPECT_LT(fitted.displacement_error_m, 0.5 * pairs.displacement_error_m);
+}
+
+TEST(TiltTransition, RestartFromAWorldFrameFitFollowsTheSpeedUpOverTheCrest) {
+  // imu.transition_fit_frame world: the fit lets the velocity change by what the accelerometer
+  // measured over the lookback, so it returns the speed at the lookback's end. The vehicle-frame
+  // fit holds one velocity over the lookback and returns its mean, so over the crest, where the
+  // vehicle speeds up, it restarts slow (the test above). Measured over 80 s: 1.76 m with the
+  // vehicle-frame fit over 3 s, 0.48 m with the world-frame fit over 1.5 s. On seed 4's rolling
+  // floor (86 s) the world-frame fit is about level with the pair mean: 1.48 against 1.58 m.
+  const auto crest_vehicle = run_over_the_crest(transition_guard(2.5, 3));
+  const auto crest_world =
+      run_over_the_crest(transition_guard(2.5, 1.5, TransitionFitFrame::kWorld));
+  std::printf(
+      "displacement error over the crest: %.2f m vehicle-frame fit 3 s, %.2f m world-frame "
+      "fit 1.5 s\n",
+      crest_vehicle.displacement_error_m, crest_world.displacement_error_m);
+  EXPECT_GT(crest_world.transitions, 3);
+  EXPECT_LT(crest_world.displacement_error_m, 0.5 * crest_vehicle.displacement_error_m);
 }
 
 TEST(TiltTransition, CarriedScansTurnTheRadarAboutTheImu) {

@@ -475,15 +475,38 @@ Eigen::Vector3d Odometry::imu_dv_at(std::int64_t t_us) const {
 
 // The IMU's velocity a tilt transition restarts from, at end_us, from registrations alone
 // (imu.transition_lookback_s): the IMU positions registered since max(end_us - lookback,
-// not_before_us), outside any transition, fitted by least squares with p(t) = p_end + integral
-// from end_us to t of R_world_base w, w = (forward, lateral, 0) constant in the vehicle's frame.
-// With the positions of transition scans in it, the fit would feed on its own output on a rolling
-// floor. Nothing is integrated over an IMU gap, so no position before one is used.
+// not_before_us), outside any transition, fitted by least squares. kVehicle: p(t) = p_end +
+// integral from end_us to t of R_world_base w, w = (forward, lateral, 0) constant in the
+// vehicle's frame. kWorld: per axis p(t) = p_end + v (t - t_end) + D(t), D the accelerometer's
+// double integral from end_us. With the positions of transition scans in it, the fit would feed
+// on its own output on a rolling floor. Nothing is integrated over an IMU gap, so no position
+// before one is used.
 bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_before_us,
                                       Eigen::Vector3d& v_world) const {
   const double lookback_s = cfg_.imu.transition_lookback_s;
   const auto begin_us =
       std::max(end_us - static_cast<std::int64_t>(lookback_s * 1e6), not_before_us);
+  if (cfg_.imu.transition_fit_frame == TransitionFitFrame::kWorld) {
+    // Unknowns per axis: the position at end_us and the velocity there.
+    const Eigen::Vector3d dv_end = imu_dv_at(end_us);
+    Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
+    Eigen::Matrix<double, 2, 3> g = Eigen::Matrix<double, 2, 3>::Zero();
+    const auto [used, span_s] = visit_back_with_integral(
+        past_scans_, end_us, begin_us,
+        [&](std::int64_t t_us) -> Eigen::Vector3d { return imu_dv_at(t_us) - dv_end; },
+        [&](const PastScan& scan, const Eigen::Vector3d& D) {
+          const double tau_s = double(scan.t_us - end_us) * 1e-6;
+          const Eigen::Vector2d j(1.0, tau_s);
+          H += j * j.transpose();
+          for (int axis = 0; axis < 3; ++axis)
+            g.col(axis) += j * (scan.p_imu_world(axis) - D(axis));
+        });
+    if (used < 3 || span_s < 0.5 * lookback_s) return false;
+    const Eigen::Matrix<double, 2, 3> x = H.ldlt().solve(g);
+    if (!x.allFinite()) return false;
+    v_world = x.row(1).transpose();
+    return true;
+  }
   // Unknowns: the horizontal position at end_us and w's two components; A is the attitude's
   // integral from end_us to each scan.
   Eigen::Matrix4d H = Eigen::Matrix4d::Zero();

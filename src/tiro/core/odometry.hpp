@@ -24,6 +24,12 @@ enum class OrientationSource {
   kNone,      ///< no IMU: constant yaw rate from the last two estimates (radar-only)
 };
 
+/// How imu.transition_lookback_s's fit models the velocity over the lookback.
+enum class TransitionFitFrame {
+  kWorld,    ///< constant in the world, changed by the accelerometer's velocity change
+  kVehicle,  ///< constant in the vehicle's frame, turned by the attitude (session 19)
+};
+
 struct ImuConfig {
   OrientationSource source = OrientationSource::kMadgwick;
   /// IMU stamp minus radar stamp for the same instant, ms: a sample stamped t was taken at
@@ -223,6 +229,15 @@ struct ImuConfig {
   /// 0.84 %; the gyro prior: 0.98, 0.96, 0.58 %); docs/benchmark.md, session 19. Off by default
   /// with the guard; the gaps keep the pair mean. 0 or 0.5..10.
   double transition_lookback_s = 0.0;
+  /// The model of transition_lookback_s's fit. kVehicle (default) as above. kWorld: per world
+  /// axis p(t) = p_end + v (t - t_end) + D(t), D the accelerometer's double integral from t_end,
+  /// so a speed that changes within the lookback is followed and v is the speed at its end.
+  /// Why: the vehicle-frame velocity is constant over the lookback, so it returns the lookback's
+  /// mean speed (tiro quarry winter s31: every transition carried 0.15-0.27 m/s slow, the speed
+  /// swinging 0.6-1.6 m/s within 1-2 s). Its cost: a tilt error's gravity leak b enters v as
+  /// about b T / 2 over a lookback T (0.13 m/s per degree at 1.5 s, 0.26 at 3 s; over 3 s tiro
+  /// quarry winter s3 went to 2.90 %), so it wants a short lookback. docs/benchmark.md, session 35.
+  TransitionFitFrame transition_fit_frame = TransitionFitFrame::kVehicle;
   /// Longest a transition carries the velocity, s; then the registration takes over, and the
   /// guard does not engage again until the tilt change over transition_window_s is back under
   /// transition_tilt_deg. Why: a ramp's foot or crest keeps the guard on for 2-2.25 s (tiro's

@@ -41,6 +41,9 @@ void visit_odometry_config(OdometryConfig& c, V& v) {
     s.field("transition_tilt_deg", c.imu.transition_tilt_deg);
     s.field("transition_window_s", c.imu.transition_window_s);
     s.field("transition_lookback_s", c.imu.transition_lookback_s);
+    s.field_enum("transition_fit_frame", c.imu.transition_fit_frame,
+                 EnumNames<TransitionFitFrame>{{"world", TransitionFitFrame::kWorld},
+                                               {"vehicle", TransitionFitFrame::kVehicle}});
     s.field("transition_max_s", c.imu.transition_max_s);
     s.field("transition_gap_wait_s", c.imu.transition_gap_wait_s);
     s.field("velocity_max_accel_m_s2", c.imu.velocity_max_accel_m_s2);
