@@ -17,11 +17,11 @@ imu:
   accel_window_s: 1                # s, window of registered positions for the along-track acceleration
   velocity_gain: 0.3               # 1 = the paper's prior; < 1 = accelerometer-carried velocity filter, pulled by each registration by this gain
   velocity_huber_m_s: 0.3          # m/s, cap on a registration's pull in the velocity filter
-  velocity_at_imu: false           # the filter carries the IMU's velocity, not the radar's (experimental; see ImuConfig)
-  transition_tilt_deg: 0           # deg, > 0: tilt turning more than this per window = a ramp's foot or crest: translation from the prior + accelerometer (experimental)
+  velocity_at_imu: true            # the filter carries the IMU's velocity, not the radar's
+  transition_tilt_deg: 3           # deg, > 0: tilt turning more than this per window = a ramp's foot or crest: translation from the prior + accelerometer; 0 = off
   transition_window_s: 1           # s, window of that tilt change
-  transition_lookback_s: 0         # s, > 0: a transition restarts from a fit of the positions registered over this span; 0 = mean of the last 1.5 s of scan pairs
-  transition_fit_frame: vehicle    # world (velocity changed by the accelerometer) | vehicle (constant in the vehicle's frame): the fit's model
+  transition_lookback_s: 1.5       # s, > 0: a transition restarts from a fit of the positions registered over this span; 0 = mean of the last 1.5 s of scan pairs
+  transition_fit_frame: world      # world (velocity changed by the accelerometer) | vehicle (constant in the vehicle's frame): the fit's model
   transition_max_s: 2.5            # s, longest a transition carries the velocity; then the registration until the tilt steadies (0 = no limit)
   transition_gap_wait_s: 10        # s, after an IMU gap (and its tilt reset's recovery) transitions carry constant velocity this long: the tilt error a gap leaves leaks gravity into the accelerometer
   velocity_max_accel_m_s2: 2       # m/s^2, larger accelerometer readings are not believed (attitude off)

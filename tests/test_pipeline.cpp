@@ -439,6 +439,14 @@ std::function<void(OdometryConfig&)> transition_guard(
   };
 }
 
+// The defaults before session 36: no transition guard, the radar's velocity carried. Tests of
+// mechanisms the guard would hide (it carries the translation through the ramps they act on)
+// measure them so, as they were measured.
+void without_transition_guard(OdometryConfig& c) {
+  c.imu.transition_tilt_deg = 0;
+  c.imu.velocity_at_imu = false;
+}
+
 TEST(FallbackPriorTranslation, BridgesTheStallAtTheCrestOfARamp) {
   // No submap is within theta_tilt at the crest, so the scans register to the nearest one at
   // another tilt, and their points (all where the tilted beam meets the terrain, which moves with
@@ -474,8 +482,11 @@ TEST(YoungSubmaps, LeanOnThePriorThroughTheQuarrysRamps) {
   // registrations take a tight translation prior. tiro's quarry winter s3, first 140 s (the 28
   // deg ramp down, then the rolling pit floor at 8-14 deg): the displacement error at the end is
   // 0.79 m with it and 1.89 m without (0.86 m before the check of young_submap_check_s).
-  const auto off = run_quarry(3, 140, [](OdometryConfig&) {});
-  const auto on = run_quarry(3, 140, [](OdometryConfig& c) { c.submaps.young_submap_scans = 1; });
+  const auto off = run_quarry(3, 140, without_transition_guard);
+  const auto on = run_quarry(3, 140, [](OdometryConfig& c) {
+    without_transition_guard(c);
+    c.submaps.young_submap_scans = 1;
+  });
   EXPECT_LT(on.displacement_error_m, 0.7 * off.displacement_error_m);
 }
 
@@ -808,6 +819,7 @@ TEST(Attitude, RegistrationsRemoveTheTiltErrorAnImuGapLeft) {
   };
   const auto run = [&](double window_s) {
     OdometryConfig cfg;
+    without_transition_guard(cfg);
     cfg.imu.tilt_aid_window_s = window_s;
     double sum_sq = 0, largest_aid_deg = 0;
     int n = 0;
@@ -849,6 +861,7 @@ TEST(VelocityFilter, TheTiltAidKeepsItFromRunningAwayAfterAnImuGap) {
   const sim::Simulator sim(quarry_seed3_first_120s());
   const auto displacement_error_m = [&](double window_s) {
     OdometryConfig cfg;
+    without_transition_guard(cfg);
     cfg.imu.tilt_aid_window_s = window_s;
     return displacement_error_over_the_seed3_gap_m(sim, cfg);
   };
@@ -906,6 +919,7 @@ TEST(YoungSubmaps, AreNotLeanedOnWhileTheRegistrationsDisagreeWithThePrior) {
   };
   const auto run_with_check = [&](double check_s) {
     OdometryConfig cfg;
+    without_transition_guard(cfg);
     cfg.submaps.young_submap_scans = 1;
     cfg.submaps.young_submap_check_s = check_s;
     int leaned_after_gap = 0;

@@ -161,18 +161,19 @@ struct ImuConfig {
   /// prior). 0.05..1.
   double velocity_gain = 0.3;
   /// Whose velocity the filter (velocity_gain < 1) carries. The accelerometer's velocity changes
-  /// it adds are the IMU's; with false (default) the velocity they are added to is the radar's,
+  /// it adds are the IMU's; with false the velocity they are added to is the radar's,
   /// measured on its registered positions, which differs from the IMU's by the lever's swing
   /// (the radar is 0.66 m from the IMU in the independent world, 1.3 m on tiro's vehicle). Over
   /// the independent ditch's crest (pitch rate 1 rad/s) that put +0.4-0.5 m/s into the prior
   /// within a second. true carries the IMU's velocity (its registered positions) and turns the
-  /// radar about it, as a tilt transition does. Off by default because without the transition
-  /// guard it loses the ditch (KITTI 2-D median of seeds 2, 3, 9: 0.46 -> 0.62 %): the
+  /// radar about it, as a tilt transition does. Default true since session 36, with the guard.
+  /// Without the transition guard it loses the ditch (KITTI 2-D median of seeds 2, 3, 9: 0.46
+  /// -> 0.62 %): the
   /// registrations over the crest stall and the too-fast prior had pulled them forward. With
   /// the guard (transition_tilt_deg 3) it keeps the ditch's 0.46 % (0.70 % with the guard
   /// alone) and takes the independent quarries 0.68 / 0.76 -> 0.40 / 0.46 % (docs/benchmark.md,
-  /// session 32). EXPERIMENTAL.
-  bool velocity_at_imu = false;
+  /// session 32).
+  bool velocity_at_imu = true;
   /// Innovation (registered minus IMU-carried velocity) beyond which a registration's pull is
   /// capped, m/s. Default 0.3: the registered velocity of one sweep jitters by about 0.2 m/s
   /// (a few centimetres over 0.25 s), while a real speed change the accelerometer missed grows
@@ -192,7 +193,8 @@ struct ImuConfig {
   /// than there was (independent quarry winter seed 1, foot of the 26 deg climb out: 0.2 m/s
   /// registered for 2 s against 1.5 m/s true; the same seen on the crests). A steady ramp, however
   /// steep, does not trigger it. Unlike imu.velocity_gain, the accelerometer is trusted only for
-  /// the seconds a transition lasts, so its bias cannot run away. Default 0 (off). With the
+  /// the seconds a transition lasts, so its bias cannot run away. Default 3 since session 36
+  /// (0 = off; the history follows). With the
   /// Madgwick gain of 0.002, 3 deg over 1 s and transition_max_s 2.5, the KITTI 2-D medians over
   /// 3-6 seeds per kind (session 13) lead the gyro prior on every kind of both worlds but the
   /// independent summer quarry (0.64 against 0.53 %), and beat the default on every kind but
@@ -200,7 +202,7 @@ struct ImuConfig {
   /// and while the attitude recovers from an IMU gap, and measures its velocity after the gap;
   /// even so it fails the reliability tests against the guard-on clean run (0.47 %): a 2 s gap
   /// at a ramp's foot damages the registrations that follow, and the guard carries their
-  /// velocity (Reliability.TwoSecondImuGap...: 2.86 -> 8.97 %), so it stays off;
+  /// velocity (Reliability.TwoSecondImuGap...: 2.86 -> 8.97 %), so it stayed off;
   /// docs/benchmark.md, sessions 12-13. With transition_lookback_s 3, over 30 IMU gaps each of
   /// tiro's quarry and the independent ditch, KITTI 2-D median 1.12 and 0.69 % (1.25 and 0.69 %
   /// with gap_heading_translation_sigma_m), against the default's 0.92 and 0.85 % (session 20).
@@ -208,11 +210,11 @@ struct ImuConfig {
   /// the lever. Over 27 sessions the KITTI 2-D medians are 0.65 % (tiro quarry), 0.65 % (ditch)
   /// and 0.48 % (independent quarry), against the default's 0.92, 0.69 and 0.82 % (session 22).
   /// After an IMU gap it carries without the accelerometer for transition_gap_wait_s. 0..45.
-  double transition_tilt_deg = 0.0;
+  double transition_tilt_deg = 3.0;
   /// Span over which the tilt change of transition_tilt_deg is measured, s. Default 1 (the
   /// value measured with 3 deg). 0.1..5.
   double transition_window_s = 1.0;
-  /// How the velocity a transition restarts from is measured. 0 (default): the mean of the
+  /// How the velocity a transition restarts from is measured. 0: the mean of the
   /// scan-to-scan velocities over the 1.5 s before the window (session 11), each brought forward
   /// by the accelerometer. > 0: a least-squares fit of the positions registered over this many
   /// seconds before the window (those of other transitions left out) with a velocity constant in
@@ -227,9 +229,16 @@ struct ImuConfig {
   /// -> 3 s, KITTI 2-D medians over 14 tiro quarries 1.15 -> 0.62 %, 7 independent ditches
   /// 0.54 -> 0.56 % and 6 independent quarries 0.64 -> 0.44 % (without the guard: 0.91, 0.80,
   /// 0.84 %; the gyro prior: 0.98, 0.96, 0.58 %); docs/benchmark.md, session 19. Off by default
-  /// with the guard; the gaps keep the pair mean. 0 or 0.5..10.
-  double transition_lookback_s = 0.0;
-  /// The model of transition_lookback_s's fit. kVehicle (default) as above. kWorld: per world
+  /// with the guard; the gaps keep the pair mean. The pair mean read the registrations' catch-up
+  /// after one transition as the speed before the next (one skipped scan on tiro's quarry winter
+  /// s3: KITTI 2-D 1.12 -> 2.03 %). Default since session 36: 1.5 with transition_fit_frame
+  /// world. Over 30 sessions of both worlds against the guard-off default (session 35), KITTI
+  /// 2-D medians: independent ditch 0.56 -> 0.56 %, independent quarries 0.71 -> 0.38 % (summer)
+  /// and 0.82 -> 0.45 % (winter), tiro quarry 0.90 -> 0.69 %; 22 sessions better, 4 worse (by
+  /// more than 0.05 points). Its cost is in IMU gaps: over 36 gaps the median ratio to the
+  /// gapless run 1.04 -> 1.25. 0 or 0.5..10.
+  double transition_lookback_s = 1.5;
+  /// The model of transition_lookback_s's fit. kVehicle as above. kWorld (default): per world
   /// axis p(t) = p_end + v (t - t_end) + D(t), D the accelerometer's double integral from t_end,
   /// so a speed that changes within the lookback is followed and v is the speed at its end.
   /// Why: the vehicle-frame velocity is constant over the lookback, so it returns the lookback's
@@ -237,7 +246,7 @@ struct ImuConfig {
   /// swinging 0.6-1.6 m/s within 1-2 s). Its cost: a tilt error's gravity leak b enters v as
   /// about b T / 2 over a lookback T (0.13 m/s per degree at 1.5 s, 0.26 at 3 s; over 3 s tiro
   /// quarry winter s3 went to 2.90 %), so it wants a short lookback. docs/benchmark.md, session 35.
-  TransitionFitFrame transition_fit_frame = TransitionFitFrame::kVehicle;
+  TransitionFitFrame transition_fit_frame = TransitionFitFrame::kWorld;
   /// Longest a transition carries the velocity, s; then the registration takes over, and the
   /// guard does not engage again until the tilt change over transition_window_s is back under
   /// transition_tilt_deg. Why: a ramp's foot or crest keeps the guard on for 2-2.25 s (tiro's
