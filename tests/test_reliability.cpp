@@ -450,13 +450,13 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // attitude: 4.14 % against 2.69 % clean.
   // Asserted since session 36: the gap's own damage, the distance between the gapped and the
   // clean run at the end (the two are one run up to the gap), against the distance driven after
-  // the gap (77 m). The ratio of KITTI errors asked for at 40 s measured here mostly on which side
+  // the gap (71 m). The ratio of KITTI errors asked for at 40 s measured here mostly on which side
   // of the clean run's error the damage fell: the pair-mean guard-off default ended 1.62 m from
   // its clean run and 0.35 % against 1.37 % clean, the damage pointing back to the truth; the
-  // transition guard 2.36 m and 2.49 % against 1.01 % (docs/benchmark.md, session 35). Over
+  // transition guard 2.36 m and 2.49 % against 0.96 % (docs/benchmark.md, session 35). Over
   // seven starts 43.5-44.3 s the damage's median is 1.70 m without the guard and 2.36 m with
-  // it, worst 5.16 and 5.96 m at 43.5 s. The bound, 4 % of the distance after the gap (3.1 m),
-  // is above the guard's measured 3.1 %.
+  // it, worst 5.16 and 5.96 m at 43.5 s. The bound, 4 % of the distance after the gap (2.8 m),
+  // is above the guard's measured 3.3 %.
   const std::int64_t gap_from = hardest_turn_us(imu);
   FaultySource turn(quarry());
   turn.keep_imu = [&](std::int64_t t) { return t < gap_from || t > gap_from + 2'000'000; };
@@ -554,8 +554,8 @@ TEST(Reliability, HeadingRegisteredAfterATiltResetIsNotTurnedByItsPriorsOffset) 
 TEST(Reliability, SessionThatStartsWhileMovingIsDetectedAndDoesNotDiverge) {
   // The moving start is held to the clean run without the transition guard: the guard stands
   // aside while the gyro bias is unknown (until the first rest after a moving start, none in
-  // these 120 s), so the guard's gain on the clean run (1.76 -> 0.99 % from 12 s on, session 35)
-  // is one the moving start cannot have.
+  // these 120 s), so the guarded clean run's gain is one the moving start cannot have. Measured
+  // from 12 s on: clean 1.28 % unguarded (0.99 % guarded), moving start 1.75 %.
   const auto clean = run(quarry(), "moving_clean", false, "imu: {transition_tilt_deg: 0}\n");
   FaultySource src(quarry());
   // The recording starts 12 s in, when the vehicle has left its 10 s rest.
