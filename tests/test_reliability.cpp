@@ -451,7 +451,7 @@ TEST(Reliability, TwoSecondImuGapIsReportedAndDoesNotDiverge) {
   // Asserted since session 36: the gap's own damage, the distance between the gapped and the
   // clean run at the end (the two are one run up to the gap), against the distance driven after
   // the gap (71 m). The ratio of KITTI errors asked for at 40 s measured here mostly on which side
-  // of the clean run's error the damage fell: the pair-mean guard-off default ended 1.62 m from
+  // of the clean run's error the damage fell: the previous default (guard off) ended 1.62 m from
   // its clean run and 0.35 % against 1.37 % clean, the damage pointing back to the truth; the
   // transition guard 2.36 m and 2.49 % against 0.96 % (docs/benchmark.md, session 35). Over
   // seven starts 43.5-44.3 s the damage's median is 1.70 m without the guard and 2.36 m with

@@ -228,8 +228,8 @@ struct ImuConfig {
   /// any pitch error (2-6 s measured that way: up to 20 %). With the guard on, the pair mean
   /// -> 3 s, KITTI 2-D medians over 14 tiro quarries 1.15 -> 0.62 %, 7 independent ditches
   /// 0.54 -> 0.56 % and 6 independent quarries 0.64 -> 0.44 % (without the guard: 0.91, 0.80,
-  /// 0.84 %; the gyro prior: 0.98, 0.96, 0.58 %); docs/benchmark.md, session 19. Off by default
-  /// with the guard; the gaps keep the pair mean. The pair mean read the registrations' catch-up
+  /// 0.84 %; the gyro prior: 0.98, 0.96, 0.58 %); docs/benchmark.md, session 19. IMU gaps keep
+  /// the pair mean. The pair mean read the registrations' catch-up
   /// after one transition as the speed before the next (one skipped scan on tiro's quarry winter
   /// s3: KITTI 2-D 1.12 -> 2.03 %). Default since session 36: 1.5 with transition_fit_frame
   /// world. Over 30 sessions of both worlds against the guard-off default (session 35), KITTI
