@@ -235,8 +235,8 @@ struct ImuConfig {
   /// world. Over 30 sessions of both worlds against the guard-off default (session 35), KITTI
   /// 2-D medians: independent ditch 0.56 -> 0.56 %, independent quarries 0.71 -> 0.38 % (summer)
   /// and 0.82 -> 0.45 % (winter), tiro quarry 0.90 -> 0.69 %; 22 sessions better, 4 worse (by
-  /// more than 0.05 points). Its cost is in IMU gaps: over 36 gaps the median ratio to the
-  /// gapless run 1.04 -> 1.25. 0 or 0.5..10.
+  /// more than 0.05 points). Over 36 IMU gaps the gapped runs are about level (0.91 -> 0.95 %),
+  /// so their median ratio to the improved gapless runs rises 1.04 -> 1.25. 0 or 0.5..10.
   double transition_lookback_s = 1.5;
   /// The model of transition_lookback_s's fit. kVehicle as above. kWorld (default): per world
   /// axis p(t) = p_end + v (t - t_end) + D(t), D the accelerometer's double integral from t_end,
