@@ -52,6 +52,35 @@ std::pair<int, double> visit_back_with_integral(const Scans& scans, std::int64_t
   return {used, double(last_us - first_us) * 1e-6};
 }
 
+// Least squares, per world axis, of the IMU positions registered in [begin_us, end_us] (none in
+// a transition) against p(t) = D(t) + x_0 + x_1 tau [+ x_2 tau^2 / 2], tau = t - end_us, D the
+// double integral of dv_at (the accelerometer's velocity change) from end_us. Rows of x: the
+// position at end_us, the velocity there and, with N = 3, an acceleration the accelerometer
+// missed. Returns the positions used and their span, s.
+template <int N, typename Scans, typename DvAt>
+std::pair<int, double> fit_positions_against_accelerometer(const Scans& scans, std::int64_t end_us,
+                                                           std::int64_t begin_us, const DvAt& dv_at,
+                                                           Eigen::Matrix<double, N, 3>& x) {
+  static_assert(N == 2 || N == 3);
+  const Eigen::Vector3d dv_end = dv_at(end_us);
+  Eigen::Matrix<double, N, N> H = Eigen::Matrix<double, N, N>::Zero();
+  Eigen::Matrix<double, N, 3> g = Eigen::Matrix<double, N, 3>::Zero();
+  const auto used_span = visit_back_with_integral(
+      scans, end_us, begin_us,
+      [&](std::int64_t t_us) -> Eigen::Vector3d { return dv_at(t_us) - dv_end; },
+      [&](const auto& scan, const Eigen::Vector3d& D) {
+        const double tau_s = double(scan.t_us - end_us) * 1e-6;
+        Eigen::Matrix<double, N, 1> j;
+        j(0) = 1.0;
+        j(1) = tau_s;
+        if constexpr (N == 3) j(2) = 0.5 * tau_s * tau_s;
+        H += j * j.transpose();
+        for (int axis = 0; axis < 3; ++axis) g.col(axis) += j * (scan.p_imu_world(axis) - D(axis));
+      });
+  x = H.ldlt().solve(g);
+  return used_span;
+}
+
 }  // namespace
 
 const char* to_string(ScanStatus s) {
@@ -487,23 +516,10 @@ bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_befo
   const auto begin_us =
       std::max(end_us - static_cast<std::int64_t>(lookback_s * 1e6), not_before_us);
   if (cfg_.imu.transition_fit_frame == TransitionFitFrame::kWorld) {
-    // Unknowns per axis: the position at end_us and the velocity there.
-    const Eigen::Vector3d dv_end = imu_dv_at(end_us);
-    Eigen::Matrix2d H = Eigen::Matrix2d::Zero();
-    Eigen::Matrix<double, 2, 3> g = Eigen::Matrix<double, 2, 3>::Zero();
-    const auto [used, span_s] = visit_back_with_integral(
-        past_scans_, end_us, begin_us,
-        [&](std::int64_t t_us) -> Eigen::Vector3d { return imu_dv_at(t_us) - dv_end; },
-        [&](const PastScan& scan, const Eigen::Vector3d& D) {
-          const double tau_s = double(scan.t_us - end_us) * 1e-6;
-          const Eigen::Vector2d j(1.0, tau_s);
-          H += j * j.transpose();
-          for (int axis = 0; axis < 3; ++axis)
-            g.col(axis) += j * (scan.p_imu_world(axis) - D(axis));
-        });
-    if (used < 3 || span_s < 0.5 * lookback_s) return false;
-    const Eigen::Matrix<double, 2, 3> x = H.ldlt().solve(g);
-    if (!x.allFinite()) return false;
+    Eigen::Matrix<double, 2, 3> x;
+    const auto [used, span_s] = fit_positions_against_accelerometer(
+        past_scans_, end_us, begin_us, [this](std::int64_t t_us) { return imu_dv_at(t_us); }, x);
+    if (used < 3 || span_s < 0.5 * lookback_s || !x.allFinite()) return false;
     v_world = x.row(1).transpose();
     return true;
   }
@@ -536,22 +552,11 @@ bool Odometry::fitted_velocity_before(std::int64_t end_us, std::int64_t not_befo
 bool Odometry::horizontal_accel_leak(std::int64_t end_us, std::int64_t not_before_us,
                                      double window_s, Eigen::Vector2d& leak_m_s2) const {
   const auto begin_us = std::max(end_us - static_cast<std::int64_t>(window_s * 1e6), not_before_us);
-  const Eigen::Vector3d dv_end = imu_dv_at(end_us);
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  Eigen::Matrix<double, 3, 2> g = Eigen::Matrix<double, 3, 2>::Zero();
-  const auto [used, span_s] = visit_back_with_integral(
-      past_scans_, end_us, begin_us,
-      [&](std::int64_t t_us) -> Eigen::Vector3d { return imu_dv_at(t_us) - dv_end; },
-      [&](const PastScan& scan, const Eigen::Vector3d& D) {
-        const double tau_s = double(scan.t_us - end_us) * 1e-6;
-        const Eigen::Vector3d j(1.0, tau_s, 0.5 * tau_s * tau_s);
-        H += j * j.transpose();
-        for (int axis = 0; axis < 2; ++axis) g.col(axis) += j * (scan.p_imu_world(axis) - D(axis));
-      });
-  if (used < 5 || span_s < 0.8 * window_s) return false;
-  const Eigen::Matrix<double, 3, 2> x = H.ldlt().solve(g);
-  if (!x.allFinite()) return false;
-  leak_m_s2 = x.row(2).transpose();
+  Eigen::Matrix<double, 3, 3> x;
+  const auto [used, span_s] = fit_positions_against_accelerometer(
+      past_scans_, end_us, begin_us, [this](std::int64_t t_us) { return imu_dv_at(t_us); }, x);
+  if (used < 5 || span_s < 0.8 * window_s || !x.allFinite()) return false;
+  leak_m_s2 = x.block<1, 2>(2, 0).transpose();
   return true;
 }
 
